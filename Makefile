@@ -1,0 +1,54 @@
+# touchpath: one-command set-up, tests, lint, services and the demo.
+SHELL := /bin/bash
+.DEFAULT_GOAL := help
+
+PYTHON ?= python3.11
+UV ?= $(shell command -v uv 2>/dev/null || echo $(HOME)/.local/bin/uv)
+VENV := .venv
+BIN := $(VENV)/bin
+SCENE ?= part_extraction
+CELL ?= cell1
+export UV_PYTHON_DOWNLOADS := never
+export UV_PYTHON := $(PYTHON)
+export MUJOCO_GL ?= egl
+
+.PHONY: help setup test test-fast test-slow lint format up demo bench clean
+
+help:
+	@echo "make setup   create .venv with uv (installs uv when missing)"
+	@echo "make test    set up, then run the whole test suite"
+	@echo "make lint    ruff check, ruff format --check, mypy"
+	@echo "make up      start the simulator server and the planner service (SCENE=, CELL=)"
+	@echo "make demo    start both services, correct the three paper tasks, write runs/"
+
+$(UV):
+	$(PYTHON) -m pip install --user --quiet "uv>=0.5"
+
+# The stamp makes a repeated `make setup` a no-op unless the lock or the project changed.
+$(VENV)/.stamp: pyproject.toml uv.lock | $(UV)
+	$(UV) sync --frozen --all-extras
+	@touch $@
+
+setup: $(VENV)/.stamp
+
+test: setup
+	$(BIN)/pytest -m "not slow" -q
+	$(BIN)/pytest -m slow -q
+
+test-fast: setup
+	$(BIN)/pytest -m "not slow and not integration" -q
+
+test-slow: setup
+	$(BIN)/pytest -m slow -q
+
+lint: setup
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
+	$(BIN)/mypy
+
+format: setup
+	$(BIN)/ruff check --fix .
+	$(BIN)/ruff format .
+
+clean:
+	rm -rf $(VENV) .pytest_cache .mypy_cache .ruff_cache
