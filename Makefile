@@ -31,9 +31,9 @@ $(VENV)/.stamp: pyproject.toml uv.lock | $(UV)
 
 setup: $(VENV)/.stamp
 
+# The whole suite, slow reproduction tests included: CI runs exactly this.
 test: setup
-	$(BIN)/pytest -m "not slow" -q
-	$(BIN)/pytest -m slow -q
+	$(BIN)/pytest -q
 
 test-fast: setup
 	$(BIN)/pytest -m "not slow and not integration" -q
