@@ -1,0 +1,54 @@
+"""touchpath wire protocol: messages, codec, key expressions and errors.
+
+A hardware-bridge author needs only this package (zenoh, msgpack, pydantic, numpy). The
+contract itself is written out in docs/protocol.md.
+"""
+
+from protocol import keys
+from protocol.codec import HEADER_FIELDS, MAX_PAYLOAD_BYTES, decode, encode, from_map
+from protocol.errors import DecodeError, ProtocolError, ValidationError, VersionError
+from protocol.messages import (
+    MESSAGE_BY_KIND,
+    MESSAGE_TYPES,
+    PROTOCOL_VERSION,
+    Command,
+    CommandReply,
+    Contact,
+    ExecutorInfo,
+    ExecutorState,
+    Heartbeat,
+    JobEvent,
+    JobReply,
+    JobRequest,
+    Message,
+    Result,
+    Trajectory,
+)
+
+__all__ = [
+    "HEADER_FIELDS",
+    "MAX_PAYLOAD_BYTES",
+    "MESSAGE_BY_KIND",
+    "MESSAGE_TYPES",
+    "PROTOCOL_VERSION",
+    "Command",
+    "CommandReply",
+    "Contact",
+    "DecodeError",
+    "ExecutorInfo",
+    "ExecutorState",
+    "Heartbeat",
+    "JobEvent",
+    "JobReply",
+    "JobRequest",
+    "Message",
+    "ProtocolError",
+    "Result",
+    "Trajectory",
+    "ValidationError",
+    "VersionError",
+    "decode",
+    "encode",
+    "from_map",
+    "keys",
+]
