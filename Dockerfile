@@ -1,0 +1,24 @@
+# One image for every touchpath service; docker-compose.yml picks the command.
+FROM python:3.11-slim-bookworm
+
+# libegl1 + libgl1: MuJoCo's offscreen renderer (MUJOCO_GL=egl) for reports and snapshots.
+RUN apt-get update \
+    && apt-get install -y --no-install-recommends libegl1 libgl1 make \
+    && rm -rf /var/lib/apt/lists/*
+RUN pip install --no-cache-dir "uv>=0.5"
+
+WORKDIR /app
+COPY pyproject.toml uv.lock README.md ./
+COPY protocol ./protocol
+COPY bridge ./bridge
+COPY scenes ./scenes
+COPY planner ./planner
+COPY simulator ./simulator
+COPY touchpath ./touchpath
+RUN UV_PYTHON_DOWNLOADS=never uv sync --frozen --all-extras --no-dev
+
+ENV PATH=/app/.venv/bin:$PATH \
+    MUJOCO_GL=egl \
+    TOUCHPATH_STORE=/data/touchpath.sqlite3
+VOLUME ["/data"]
+ENTRYPOINT ["touchpath"]
