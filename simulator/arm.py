@@ -1,0 +1,214 @@
+"""The paper's 6-DOF arm (Appendix A, Table A1) built with MuJoCo's MjSpec, and its DH kinematics.
+
+Kinematics: standard Denavit-Hartenberg, ``T_i = Rot_z(theta_i + offset_i) Trans_z(d_i)
+Trans_x(a_i) Rot_x(alpha_i)``, base frame = DH frame 0 = MuJoCo world frame (z up). The TCP
+(site ``tcp``) is the origin of DH frame 6, at the flange; the body ``held_object`` is welded
+there with the identity transform, so the task's object geoms are given in the TCP frame.
+
+MuJoCo layout: body ``link{i}`` sits at DH frame ``i-1`` and carries hinge ``joint{i}`` about
+its local z. Its child is placed by the constant part of the DH transform,
+``Rot_z(offset_i) Trans_z(d_i) Trans_x(a_i) Rot_x(alpha_i)``, so the joint's rotation
+``Rot_z(theta_i)`` comes first, exactly as in the DH product. ``flange`` (after ``link6``) is
+DH frame 6.
+
+Decisions, and why:
+
+* Link geoms are visual only (``contype = conaffinity = 0``). The paper detects contact of the
+  held object alone, and the wrench estimate ``pinv(J^T) tau`` is only meaningful for forces
+  that act on the end-effector; a link touching an obstacle would give a wrench at the TCP
+  that describes nothing physical. Only the held object's geoms collide.
+* Joint limits: +-pi on every joint (the links do not collide with each other, so no folding
+  limit is needed for the simulation); velocity limit pi rad/s per joint, a typical figure for
+  arms of this size. Both are in :data:`JOINT_LIMITS` and :data:`JOINT_VEL_LIMITS`.
+* Control: a PD servo per joint made of a ``position`` actuator (kp) and a ``velocity``
+  actuator (kv) whose control is the reference joint velocity, so the servo tracks
+  ``tau = kp (q_ref - q) + kv (qd_ref - qd)`` without the lag a damping-only kv gives. Both
+  actuator kinds are velocity-implicit under the ``implicitfast`` integrator, so the high gains
+  are stable at the 1 ms step. A large armature (reflected rotor inertia, as in geared arms)
+  keeps the joint-space inertia well conditioned.
+* Gravity stays on for the scene, but every arm body has ``gravcomp = 1`` (compensated, as a
+  real controller does), and the held object has zero mass (paper, Appendix A).
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import mujoco
+import numpy as np
+
+__all__ = [
+    "ARMATURE",
+    "DOF",
+    "JOINT_LIMITS",
+    "JOINT_NAMES",
+    "JOINT_VEL_LIMITS",
+    "KP",
+    "KV",
+    "MAX_REACH_M",
+    "PAPER_DH",
+    "ROBOT_NAME",
+    "DHRow",
+    "add_arm",
+    "dh_fk",
+    "dh_transform",
+]
+
+ROBOT_NAME = "touchpath-paper-6dof"
+DOF = 6
+
+
+class DHRow(NamedTuple):
+    """One row of a standard DH table: joint angle offset (rad), d (m), a (m), alpha (rad)."""
+
+    offset: float
+    d: float
+    a: float
+    alpha: float
+
+
+# Table A1 of the paper: theta_i = q_i + offset_i.
+PAPER_DH: tuple[DHRow, ...] = (
+    DHRow(-np.pi / 2, 0.106, 0.0, np.pi / 2),
+    DHRow(np.pi / 2, 0.140, 0.428, np.pi),
+    DHRow(np.pi / 2, 0.135, 0.0, np.pi / 2),
+    DHRow(0.0, 0.428, 0.0, np.pi / 2),
+    DHRow(0.0, 0.111, 0.0, -np.pi / 2),
+    DHRow(np.pi / 2, 0.076, 0.0, 0.0),
+)
+
+JOINT_NAMES: tuple[str, ...] = tuple(f"joint{i + 1}" for i in range(DOF))
+JOINT_LIMITS = np.array([[-np.pi, np.pi]] * DOF)  # (6, 2) rad, [lower, upper]
+JOINT_VEL_LIMITS = np.full(DOF, np.pi)  # (6,) rad/s
+# Upper bound on the TCP's distance from the shoulder (joint 2 axis point, on the base z axis
+# at d1): the sum of all link lengths after it. Used for the workspace check.
+MAX_REACH_M = float(sum(abs(r.d) + abs(r.a) for r in PAPER_DH[1:]))
+
+# Servo and inertia figures (see the module docstring). Units: N m/rad, N m s/rad, kg m^2.
+KP = np.array([8000.0, 8000.0, 6000.0, 3000.0, 3000.0, 2000.0])
+KV = np.array([400.0, 400.0, 300.0, 120.0, 120.0, 80.0])
+ARMATURE = np.array([2.0, 2.0, 1.5, 0.5, 0.5, 0.3])
+# Link masses (kg) and a diagonal inertia (kg m^2) for each moving body: plausible figures, the
+# servo makes the result insensitive to them.
+_LINK_MASS = (4.0, 6.0, 3.0, 2.0, 1.0, 0.5)
+_LINK_INERTIA = (0.02, 0.08, 0.03, 0.01, 0.005, 0.002)
+_LINK_RADIUS = (0.06, 0.055, 0.05, 0.045, 0.04, 0.035)
+_LINK_RGBA = (0.75, 0.77, 0.80, 1.0)
+
+
+def dh_transform(theta: float, row: DHRow) -> np.ndarray:
+    """Homogeneous transform (4, 4) of one DH row at joint angle ``theta`` (rad, w/o offset)."""
+    t = theta + row.offset
+    ct, st = np.cos(t), np.sin(t)
+    ca, sa = np.cos(row.alpha), np.sin(row.alpha)
+    return np.array(
+        [
+            [ct, -st * ca, st * sa, row.a * ct],
+            [st, ct * ca, -ct * sa, row.a * st],
+            [0.0, sa, ca, row.d],
+            [0.0, 0.0, 0.0, 1.0],
+        ]
+    )
+
+
+def dh_fk(q: np.ndarray, table: tuple[DHRow, ...] = PAPER_DH) -> np.ndarray:
+    """TCP pose (4, 4) in the base frame for joint angles ``q`` (6,) rad: the DH product."""
+    T = np.eye(4)
+    for theta, row in zip(np.asarray(q, dtype=float), table, strict=True):
+        T = T @ dh_transform(float(theta), row)
+    return T
+
+
+def _quat_wxyz(R: np.ndarray) -> np.ndarray:
+    quat = np.empty(4)
+    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(R).ravel())
+    return quat
+
+
+def _visual_capsule(body: mujoco.MjsBody, start: np.ndarray, end: np.ndarray, r: float) -> None:
+    if np.linalg.norm(end - start) < 1e-6:
+        return
+    geom = body.add_geom()
+    geom.type = mujoco.mjtGeom.mjGEOM_CAPSULE
+    geom.fromto = np.concatenate([start, end])
+    geom.size = np.array([r, 0.0, 0.0])
+    geom.contype = 0
+    geom.conaffinity = 0
+    geom.group = 1
+    geom.rgba = np.array(_LINK_RGBA)
+    # Visual geoms must not add mass: the bodies carry explicit inertials.
+    geom.density = 0.0
+
+
+def add_arm(spec: mujoco.MjSpec, table: tuple[DHRow, ...] = PAPER_DH) -> mujoco.MjsBody:
+    """Add the arm (bodies, joints, actuators, site ``tcp``, body ``held_object``) to ``spec``.
+
+    The base sits at the world origin. Actuators ``pos{i}`` (position, kp) and ``vel{i}``
+    (velocity reference, kv) are added per joint, in that order: ``ctrl[:6]`` are joint
+    position references (rad), ``ctrl[6:]`` joint velocity references (rad/s).
+    Returns the ``held_object`` body (TCP frame) to which object geoms are added.
+    """
+    base = spec.worldbody.add_body(name="arm_base")
+    pedestal = base.add_geom()
+    pedestal.type = mujoco.mjtGeom.mjGEOM_CYLINDER
+    pedestal.size = np.array([0.07, 0.03, 0.0])
+    pedestal.pos = np.array([0.0, 0.0, 0.03])
+    pedestal.contype = 0
+    pedestal.conaffinity = 0
+    pedestal.group = 1
+    pedestal.rgba = np.array([0.3, 0.3, 0.32, 1.0])
+
+    parent = base
+    for i, row in enumerate(table):
+        link = parent.add_body(name=f"link{i + 1}")
+        if i > 0:
+            # Placed by the constant part of the previous row, see the module docstring.
+            _place(link, table[i - 1])
+        link.gravcomp = 1.0
+        link.explicitinertial = True
+        link.mass = _LINK_MASS[i]
+        link.inertia = np.full(3, _LINK_INERTIA[i])
+        joint = link.add_joint()
+        joint.name = JOINT_NAMES[i]
+        joint.type = mujoco.mjtJoint.mjJNT_HINGE
+        joint.axis = np.array([0.0, 0.0, 1.0])
+        joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+        joint.range = JOINT_LIMITS[i].copy()
+        joint.armature = float(ARMATURE[i])
+        # Link geometry in this body's frame: along z by d, then along the rotated x by a.
+        elbow = np.array([0.0, 0.0, row.d])
+        tip = elbow + row.a * np.array([np.cos(row.offset), np.sin(row.offset), 0.0])
+        _visual_capsule(link, np.zeros(3), elbow, _LINK_RADIUS[i])
+        _visual_capsule(link, elbow, tip, _LINK_RADIUS[i])
+        parent = link
+
+    flange = parent.add_body(name="flange")
+    _place(flange, table[-1])
+    flange.gravcomp = 1.0
+    tcp = flange.add_site()
+    tcp.name = "tcp"
+    tcp.size = np.array([0.01, 0.01, 0.01])
+    tcp.rgba = np.array([1.0, 0.2, 0.2, 0.6])
+    tcp.group = 2
+    held = flange.add_body(name="held_object")
+
+    for i in range(DOF):
+        pos = spec.add_actuator()
+        pos.name = f"pos{i + 1}"
+        pos.target = JOINT_NAMES[i]
+        pos.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        pos.set_to_position(kp=float(KP[i]))
+    for i in range(DOF):
+        vel = spec.add_actuator()
+        vel.name = f"vel{i + 1}"
+        vel.target = JOINT_NAMES[i]
+        vel.trntype = mujoco.mjtTrn.mjTRN_JOINT
+        vel.set_to_velocity(kv=float(KV[i]))
+    return held
+
+
+def _place(body: mujoco.MjsBody, row: DHRow) -> None:
+    """Set ``body``'s pose in its parent to the constant part of DH row ``row``."""
+    T = dh_transform(0.0, row)
+    body.pos = T[:3, 3].copy()
+    body.quat = _quat_wxyz(T[:3, :3])

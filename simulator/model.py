@@ -1,0 +1,208 @@
+"""Compose the MuJoCo model of one task: the arm, the scene's obstacles and the held object.
+
+``build_model(task, seed)`` reads ``scenes/<name>/scene.xml`` (obstacles only; its world frame
+is the robot base frame), adds the arm of :mod:`simulator.arm` at the origin, puts the task's
+held-object geoms on the body ``held_object`` (TCP frame), applies the scene's seeded
+perturbation and returns the compiled model with the indices the simulator needs.
+
+``build_model(None)`` is the arm over a floor, for tests; ``obstacles=`` and ``held_geoms=``
+add primitives programmatically in either case.
+
+The scene engineer's hooks live in ``simulator/scene_dynamics.py``; when that module defines
+``perturb_spec(spec, task, rng)`` it is called on the uncompiled spec, and when it defines
+``make_dynamics(model, data, task)`` the object it returns is stepped by the executor (see
+:class:`SceneDynamics`).
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any, NamedTuple, Protocol
+
+import mujoco
+import numpy as np
+
+from simulator.arm import DOF, JOINT_NAMES, add_arm
+
+__all__ = [
+    "TIMESTEP_S",
+    "ArmModel",
+    "ModelError",
+    "Primitive",
+    "SceneDynamics",
+    "build_model",
+]
+
+TIMESTEP_S = 0.001  # 1 kHz control and torque sampling (paper 5.1)
+
+
+class ModelError(ValueError):
+    """A model that cannot be built: missing scene file, bad geom description."""
+
+
+class Primitive(NamedTuple):
+    """A geom for tests or the held object: ``type`` one of box/sphere/capsule/cylinder.
+
+    ``size`` as MuJoCo uses it (box half-sizes, m); ``pos`` (3,) m and ``quat_xyzw`` (4,) in
+    the parent frame (world for obstacles, TCP for held geoms).
+    """
+
+    type: str
+    size: Sequence[float]
+    pos: Sequence[float] = (0.0, 0.0, 0.0)
+    quat_xyzw: Sequence[float] = (0.0, 0.0, 0.0, 1.0)
+    name: str | None = None
+    rgba: Sequence[float] = (0.8, 0.5, 0.2, 1.0)
+
+
+class SceneDynamics(Protocol):
+    """What the executor calls on a scene's dynamics object every tick (duck-typed)."""
+
+    def step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
+        """Advance the scene's own state (e.g. move a cart) before ``mj_step``."""
+
+
+_GEOM_TYPES = {
+    "box": mujoco.mjtGeom.mjGEOM_BOX,
+    "sphere": mujoco.mjtGeom.mjGEOM_SPHERE,
+    "capsule": mujoco.mjtGeom.mjGEOM_CAPSULE,
+    "cylinder": mujoco.mjtGeom.mjGEOM_CYLINDER,
+}
+
+
+@dataclass
+class ArmModel:
+    """A compiled model and the indices the simulator reads.
+
+    ``qpos_adr`` / ``dof_adr`` (6,) index the arm's joints in ``qpos`` / ``qvel``;
+    ``held_geoms`` are the geom ids of the held object (the only arm geoms that collide).
+    """
+
+    model: mujoco.MjModel
+    tcp_site: int
+    held_body: int
+    held_geoms: frozenset[int]
+    qpos_adr: np.ndarray
+    dof_adr: np.ndarray
+    task: Any = None
+    seed: int = 0
+    dynamics: Any = None
+    info: dict[str, Any] = field(default_factory=dict)
+
+    def make_data(self) -> mujoco.MjData:
+        """A fresh MjData for this model."""
+        return mujoco.MjData(self.model)
+
+
+def _add_primitive(body: mujoco.MjsBody, prim: Any, collide: bool, massless: bool) -> None:
+    kind = str(prim.type)
+    if kind not in _GEOM_TYPES:
+        raise ModelError(f"geom type {kind!r} unknown; valid: {', '.join(_GEOM_TYPES)}")
+    geom = body.add_geom()
+    name = getattr(prim, "name", None)
+    if name:
+        geom.name = name
+    geom.type = _GEOM_TYPES[kind]
+    size = np.zeros(3)
+    size[: len(prim.size)] = prim.size
+    geom.size = size
+    geom.pos = np.asarray(prim.pos, dtype=float)
+    x, y, z, w = (float(v) for v in prim.quat_xyzw)
+    geom.quat = np.array([w, x, y, z])  # MuJoCo order stays inside simulator/
+    geom.rgba = np.asarray(getattr(prim, "rgba", (0.8, 0.5, 0.2, 1.0)), dtype=float)
+    if not collide:
+        geom.contype = 0
+        geom.conaffinity = 0
+    if massless:
+        geom.density = 0.0  # the paper's object has zero mass
+
+
+def _base_spec() -> mujoco.MjSpec:
+    spec = mujoco.MjSpec()
+    spec.modelname = "touchpath_arm"
+    floor = spec.worldbody.add_geom()
+    floor.name = "floor"
+    floor.type = mujoco.mjtGeom.mjGEOM_PLANE
+    floor.size = np.array([2.0, 2.0, 0.05])
+    floor.rgba = np.array([0.55, 0.6, 0.65, 1.0])
+    light = spec.worldbody.add_light()
+    light.pos = np.array([0.0, 0.0, 3.0])
+    light.dir = np.array([0.0, 0.0, -1.0])
+    return spec
+
+
+def _scene_hooks() -> Any:
+    try:
+        return importlib.import_module("simulator.scene_dynamics")
+    except ModuleNotFoundError as exc:
+        if exc.name == "simulator.scene_dynamics":
+            return None
+        raise
+
+
+def _set_options(spec: mujoco.MjSpec) -> None:
+    spec.option.timestep = TIMESTEP_S
+    # Velocity-implicit integration keeps the stiff PD servo stable at 1 ms.
+    spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+    # Dense constraint Jacobian: small models, and the sensing reads contact rows of it.
+    spec.option.jacobian = mujoco.mjtJacobian.mjJAC_DENSE
+
+
+def build_model(
+    task: Any = None,
+    seed: int = 0,
+    *,
+    obstacles: Sequence[Any] = (),
+    held_geoms: Sequence[Any] | None = None,
+) -> ArmModel:
+    """Build the model of ``task`` (a ``scenes.task.TaskSpec``, or None for arm + floor).
+
+    ``seed`` drives the scene's perturbation (same seed, same obstacle placement).
+    ``obstacles`` are extra world geoms (:class:`Primitive`, world frame) and ``held_geoms``
+    replaces the task's held object (TCP frame); both exist for tests and tools.
+    """
+    rng = np.random.default_rng(seed)
+    if task is None:
+        spec = _base_spec()
+    else:
+        path = task.scene_xml_path()
+        if not path.is_file():
+            raise ModelError(f"scene file {path} does not exist")
+        spec = mujoco.MjSpec.from_file(str(path))
+    _set_options(spec)
+    held = add_arm(spec)
+    geoms = held_geoms if held_geoms is not None else (task.held_object if task else ())
+    for prim in geoms:
+        _add_primitive(held, prim, collide=True, massless=True)
+    for prim in obstacles:
+        _add_primitive(spec.worldbody, prim, collide=True, massless=False)
+
+    hooks = _scene_hooks() if task is not None else None
+    if hooks is not None and hasattr(hooks, "perturb_spec"):
+        hooks.perturb_spec(spec, task, rng)
+
+    try:
+        model = spec.compile()
+    except ValueError as exc:
+        raise ModelError(f"model does not compile: {exc}") from exc
+
+    tcp = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "tcp")
+    held_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "held_object")
+    joint_ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in JOINT_NAMES]
+    held_geom_ids = frozenset(int(g) for g in np.flatnonzero(model.geom_bodyid == held_id))
+    arm = ArmModel(
+        model=model,
+        tcp_site=tcp,
+        held_body=held_id,
+        held_geoms=held_geom_ids,
+        qpos_adr=model.jnt_qposadr[joint_ids].copy(),
+        dof_adr=model.jnt_dofadr[joint_ids].copy(),
+        task=task,
+        seed=seed,
+    )
+    assert arm.qpos_adr.shape == (DOF,)
+    if hooks is not None and hasattr(hooks, "make_dynamics"):
+        arm.dynamics = hooks.make_dynamics(model, task, np.random.default_rng([seed, 1]))
+    return arm
