@@ -1,0 +1,262 @@
+"""Following a path on a remote executor: the planner's side of one attempt.
+
+``RemoteFollower`` turns control points into a timed ``Trajectory``, records it in the run
+store, sends it through an ``ExecutorLink`` and waits for its ``Result``, which it records
+before handing the outcome to the correction loop. It never assumes the executor is the
+simulator: everything goes through the link, which speaks only the protocol.
+
+Faults are handled here, where the attempt's identity is known:
+
+* the executor disappears (killed) or falls silent (frozen) while an attempt is pending: the
+  run says so, waits for an executor to come back, reconfigures it, and re-sends the *same*
+  trajectory id (results are idempotent by id, so an executor that already ran it answers from
+  its cache, and a fresh one runs it anew);
+* a result already in the store (a resumed run) is replayed without moving the arm.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from planner.contact import Contact
+from planner.errors import PlannerError
+from planner.spline import sample_for_execution
+from planner.store import RunStore
+from protocol.messages import Command, CommandReply, ExecutorInfo, Result, Trajectory
+
+Array = NDArray[np.float64]
+
+
+class ExecutorLink(Protocol):
+    """What the planner needs of the bus to drive one cell's executor."""
+
+    def send_trajectory(self, trajectory: Trajectory) -> None:
+        """Publish a trajectory to the executor."""
+
+    def wait_result(self, trajectory_id: str, timeout_s: float) -> Result | None:
+        """The result for ``trajectory_id`` if it arrives within ``timeout_s``, else None."""
+
+    def executor_status(self) -> str:
+        """``present``, ``gone`` (no liveliness token) or ``silent`` (heartbeat stale)."""
+
+    def command(self, command: Command, timeout_s: float) -> CommandReply | None:
+        """Send a command and wait for its reply; None when nobody answered in time."""
+
+    def info(self, timeout_s: float) -> ExecutorInfo | None:
+        """The executor's info, or None when nobody answered in time."""
+
+
+class ExecutorRefusedError(PlannerError):
+    """The executor rejected a trajectory or faulted in a way a retry cannot fix."""
+
+
+class RunStoppedError(PlannerError):
+    """The planner is shutting down while a run waits; the run stays resumable."""
+
+
+@dataclass(frozen=True)
+class FollowReport:
+    """What one attempt did: reached the goal, or the contact it met; distance in m."""
+
+    reached: bool
+    contact: Contact | None
+    distance_m: float
+
+
+@dataclass(frozen=True)
+class SceneSetup:
+    """How to (re)configure a simulator for this run; ignored by executors without the feature."""
+
+    scene: str
+    seed: int
+    noise_sigma: float
+
+
+Notify = Callable[[str, str], None]
+"""``notify(event, message)``: progress for the client (event is a JobEvent kind)."""
+
+
+def trajectory_id(run_id: str, attempt: int) -> str:
+    """Deterministic id of a run's attempt, so a resumed run re-asks for the same trajectory."""
+    return f"{run_id}-a{attempt:03d}"
+
+
+def result_to_report(result: Result) -> FollowReport:
+    """Map an executor result to the loop's outcome; rejections and faults raise."""
+    if result.outcome == "reached":
+        return FollowReport(True, None, result.distance_m)
+    if result.outcome == "contact":
+        c = result.contact
+        assert c is not None  # the protocol guarantees it for outcome "contact"
+        contact = Contact(
+            pose=np.array(c.pose),
+            wrench=np.array(c.wrench),
+            joint_positions=np.array(c.joint_positions),
+        )
+        return FollowReport(False, contact, result.distance_m)
+    what = f"executor {result.outcome} attempt {result.attempt}"
+    raise ExecutorRefusedError(f"{what}: {result.reason}")
+
+
+class RemoteFollower:
+    """Follows control points on the executor behind ``link``; one instance per run."""
+
+    def __init__(
+        self,
+        *,
+        link: ExecutorLink,
+        store: RunStore,
+        run_id: str,
+        reference_quat_xyzw: list[float],
+        tcp_speed_m_s: float,
+        contact_force_threshold_n: float,
+        scene: SceneSetup | None,
+        notify: Notify,
+        stop: threading.Event,
+        result_timeout_s: float = 300.0,
+        sample_step_m: float = 0.005,
+        sender: str = "planner",
+    ) -> None:
+        self.link = link
+        self.store = store
+        self.run_id = run_id
+        self.reference_quat_xyzw = list(reference_quat_xyzw)
+        self.tcp_speed_m_s = tcp_speed_m_s
+        self.threshold_n = contact_force_threshold_n
+        self.scene = scene
+        self.notify = notify
+        self.stop = stop
+        self.result_timeout_s = result_timeout_s
+        self.sample_step_m = sample_step_m
+        self.sender = sender
+        self._configured = False
+        self._seq = 0
+
+    # -- executor availability -----------------------------------------------------------
+
+    def wait_for_executor(self) -> None:
+        """Block until an executor is present, telling the client once while it waits."""
+        status = self.link.executor_status()
+        if status == "present":
+            if not self._configured:
+                self.configure()
+            return
+        self.notify("waiting_executor", f"executor {status}; waiting for one to come back")
+        while self.link.executor_status() != "present":
+            if self.stop.wait(0.05):
+                raise RunStoppedError("planner stopping while waiting for an executor")
+        self.notify("info", "executor present again")
+        self.configure()
+
+    def configure(self) -> None:
+        """Load this run's scene, seed and noise on a simulator; a real arm needs nothing."""
+        self._configured = True
+        if self.scene is None:
+            return
+        info = self.link.info(timeout_s=2.0)
+        if info is None or "reset_scene" not in info.features:
+            return
+        reply = self.link.command(
+            Command(
+                sender=self.sender,
+                action="reset_scene",
+                scene=self.scene.scene,
+                seed=self.scene.seed,
+                noise_sigma=self.scene.noise_sigma,
+            ),
+            timeout_s=30.0,
+        )
+        if reply is None:
+            self._configured = False
+            raise ExecutorRefusedError("executor did not answer reset_scene within 30 s")
+        if not reply.ok:
+            raise ExecutorRefusedError(f"executor refused reset_scene: {reply.reason}")
+
+    def mark_unconfigured(self) -> None:
+        """Force a reconfiguration before the next trajectory (e.g. a new executor process)."""
+        self._configured = False
+
+    # -- one attempt ---------------------------------------------------------------------
+
+    def build_trajectory(self, X: Array, attempt: int) -> Trajectory:
+        """Sample the spline through ``X`` (N, 6) into a timed trajectory for ``attempt``."""
+        poses, times = sample_for_execution(X, self.sample_step_m, self.tcp_speed_m_s)
+        self._seq += 1
+        return Trajectory(
+            sender=self.sender,
+            seq=self._seq,
+            trajectory_id=trajectory_id(self.run_id, attempt),
+            run_id=self.run_id,
+            attempt=attempt,
+            reference_quat_xyzw=self.reference_quat_xyzw,
+            poses=poses.tolist(),
+            times=times.tolist(),
+            control_points=np.asarray(X, dtype=float).tolist(),
+            max_tcp_speed_m_s=self.tcp_speed_m_s * 1.05,
+            contact_force_threshold_n=self.threshold_n,
+        )
+
+    def follow(self, X: Array, attempt: int) -> FollowReport:
+        """Run attempt ``attempt`` along the spline through ``X``; record everything first."""
+        tid = trajectory_id(self.run_id, attempt)
+        stored = self.store.get_result(tid)
+        if stored is not None:
+            self.notify("info", f"attempt {attempt}: result replayed from the run store")
+            return result_to_report(Result.model_validate(stored))
+        traj = self.build_trajectory(X, attempt)
+        self.store.record_trajectory(self.run_id, attempt, tid, traj.model_dump(mode="json"))
+        result = self._send_until_answered(traj)
+        self.store.record_result(
+            self.run_id, attempt, tid, result.outcome, result.model_dump(mode="json")
+        )
+        return result_to_report(result)
+
+    def _send_until_answered(self, traj: Trajectory) -> Result:
+        faults = 0
+        deadline = time.monotonic() + self.result_timeout_s
+        while True:
+            self.wait_for_executor()
+            self.link.send_trajectory(traj)
+            result = self._await(traj.trajectory_id, deadline)
+            if result is None:
+                # The executor went away mid-attempt: a new one needs the scene again.
+                self.mark_unconfigured()
+                continue
+            if result.outcome == "fault" and faults < 2:
+                faults += 1
+                self.notify("info", f"executor fault, retrying the attempt: {result.reason}")
+                self.mark_unconfigured()
+                continue
+            return result
+
+    def _await(self, tid: str, deadline: float) -> Result | None:
+        """Wait for the result; None if the executor is gone (it must be re-sent)."""
+        silent = False
+        while True:
+            if self.stop.is_set():
+                raise RunStoppedError("planner stopping while an attempt is pending")
+            result = self.link.wait_result(tid, timeout_s=0.05)
+            if result is not None:
+                return result
+            status = self.link.executor_status()
+            if status == "gone":
+                self.notify("waiting_executor", "executor gone during the attempt")
+                return None
+            if status == "silent" and not silent:
+                # A frozen executor may still finish this attempt when it thaws: keep waiting
+                # for its result rather than re-sending into a busy executor.
+                silent = True
+                self.notify("waiting_executor", "executor silent (no heartbeat) during attempt")
+            elif status == "present" and silent:
+                silent = False
+                self.notify("info", "executor heartbeat back")
+            if time.monotonic() > deadline and not silent:
+                waited = f"{self.result_timeout_s:.0f} s"
+                raise ExecutorRefusedError(f"no result for {tid} within {waited}")
