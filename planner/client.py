@@ -1,0 +1,181 @@
+"""`touchpath run TASK`: submit a correction job to a running planner and follow it live.
+
+Progress goes to stderr, one line per event (attempt, contacts so far, cost before and after,
+optimisation time, distance travelled). With ``--json`` the final summary is printed to stdout
+as one object; without it, a short table. Exit codes: 0 collision-free path found, 1 the run
+gave up or failed, 3 no planner or no executor on the cell, 4 the planner went away mid-run
+(resume with ``--resume RUN_ID``), 2 bad request.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import queue
+import sys
+import time
+from typing import Any
+
+import zenoh
+
+from protocol import keys
+from protocol.codec import decode, encode
+from protocol.errors import ProtocolError
+from protocol.liveliness import PeerWatcher
+from protocol.messages import JobEvent, JobReply, JobRequest
+from protocol.session import add_session_arguments, config_from_args, open_session
+
+EXIT_OK, EXIT_FAILED, EXIT_BAD_REQUEST, EXIT_NO_PEER, EXIT_PLANNER_LOST = 0, 1, 2, 3, 4
+PRESENCE_TIMEOUT_S = 2.0
+"""How long the client waits for a planner and an executor before saying they are missing."""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Flags of `touchpath run`."""
+    parser.add_argument("task", nargs="?", help="scene name or task file (not with --resume)")
+    parser.add_argument("--method", choices=["proposed", "baseline"], default="proposed")
+    parser.add_argument("--seed", type=int, default=0, help="trial seed (scene jitter, noise)")
+    parser.add_argument(
+        "--noise", type=float, default=0.0, help="wrench noise sigma, N and N·m (default 0)"
+    )
+    parser.add_argument("--max-attempts", type=int, default=20)
+    parser.add_argument("--resume", metavar="RUN_ID", help="continue a stored run")
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    parser.add_argument(
+        "--timeout", type=float, default=1800.0, help="give up waiting after this many seconds"
+    )
+    add_session_arguments(parser)
+
+
+def _say(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
+
+
+def format_event(ev: JobEvent) -> str:
+    """One progress line for an event."""
+    parts = [f"[{ev.event}]"]
+    if ev.attempt:
+        parts.append(f"attempt {ev.attempt}")
+    parts.append(f"contacts {ev.n_contacts}")
+    if ev.cost_before is not None and ev.cost_after is not None:
+        parts.append(f"cost {ev.cost_before:.3f} -> {ev.cost_after:.3f}")
+    if ev.optimisation_s is not None:
+        parts.append(f"opt {ev.optimisation_s:.3f} s")
+    if ev.distance_m is not None:
+        parts.append(f"travelled {ev.distance_m:.3f} m")
+    if ev.message:
+        parts.append(f"- {ev.message}")
+    return " ".join(parts)
+
+
+def format_summary(summary: dict[str, Any]) -> str:
+    """A short human table of a finished run."""
+    length = summary.get("path_length_m", 0.0)
+    initial = summary.get("initial_path_length_m", 0.0)
+    rows = [
+        ("run", summary.get("run_id")),
+        ("task", summary.get("task")),
+        ("method", summary.get("method")),
+        ("success", summary.get("success")),
+        ("corrections", summary.get("corrections")),
+        ("attempts", summary.get("attempts")),
+        ("planning s", f"{summary.get('total_planning_seconds', 0.0):.3f}"),
+        ("path m", f"{length:.3f} / {initial:.3f} (final / initial)"),
+    ]
+    return "\n".join(f"{k:<12} {v}" for k, v in rows)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Submit the job, stream its events, and print the outcome; returns the exit code."""
+    if (args.task is None) == (args.resume is None):
+        _say("touchpath run: give a TASK, or --resume RUN_ID (not both)")
+        return EXIT_BAD_REQUEST
+    with open_session(config_from_args(args, hub=False)) as session:
+        return _run(session, args)
+
+
+def _run(session: zenoh.Session, args: argparse.Namespace) -> int:
+    cell = args.cell
+    planner = PeerWatcher(session, cell, "planner")
+    executor = PeerWatcher(session, cell, "executor")
+    events: queue.Queue[JobEvent] = queue.Queue()
+
+    def on_event(sample: zenoh.Sample) -> None:
+        try:
+            events.put_nowait(decode(sample.payload.to_bytes(), JobEvent))
+        except ProtocolError as exc:
+            _say(f"touchpath run: ignoring malformed event: {exc}")
+
+    sub = session.declare_subscriber(keys.planner_events_all(cell), on_event)
+    try:
+        if not planner.wait_alive(PRESENCE_TIMEOUT_S):
+            _say(f"touchpath run: no planner on cell {cell!r} (start one: touchpath planner)")
+            return EXIT_NO_PEER
+        if not executor.wait_alive(PRESENCE_TIMEOUT_S):
+            _say(
+                f"touchpath run: no executor on cell {cell!r} (start the simulator with "
+                "`touchpath sim --scene NAME` or a hardware bridge)"
+            )
+            return EXIT_NO_PEER
+        request = JobRequest(
+            sender="client",
+            task=args.task or "",
+            method=args.method,
+            seed=args.seed,
+            noise_sigma=args.noise,
+            max_attempts=args.max_attempts,
+            resume_run_id=args.resume,
+        )
+        if args.resume:
+            request = request.model_copy(update={"task": "resume"})
+        reply = _submit(session, cell, request)
+        if reply is None:
+            _say("touchpath run: the planner did not answer the job request")
+            return EXIT_NO_PEER
+        if not reply.accepted or reply.run_id is None:
+            _say(f"touchpath run: job refused: {reply.reason}")
+            return EXIT_BAD_REQUEST
+        _say(f"run {reply.run_id} accepted")
+        return _follow(reply.run_id, events, planner, args)
+    finally:
+        sub.undeclare()
+        planner.close()
+        executor.close()
+
+
+def _submit(session: zenoh.Session, cell: str, request: JobRequest) -> JobReply | None:
+    replies = session.get(keys.planner_job(cell), payload=encode(request), timeout=10.0)
+    for rep in replies:
+        if rep.ok is None:
+            continue
+        try:
+            return decode(rep.ok.payload.to_bytes(), JobReply)
+        except ProtocolError as exc:
+            _say(f"touchpath run: malformed job reply: {exc}")
+    return None
+
+
+def _follow(
+    run_id: str, events: queue.Queue[JobEvent], planner: PeerWatcher, args: argparse.Namespace
+) -> int:
+    deadline = time.monotonic() + args.timeout
+    while time.monotonic() < deadline:
+        try:
+            ev = events.get(timeout=0.1)
+        except queue.Empty:
+            if not planner.present:
+                _say(f"touchpath run: planner gone; resume with: touchpath run --resume {run_id}")
+                return EXIT_PLANNER_LOST
+            continue
+        if ev.run_id != run_id:
+            continue
+        _say(format_event(ev))
+        if ev.event in ("reached", "failed", "error"):
+            summary = ev.summary or {"run_id": run_id, "success": False, "error": ev.message}
+            if args.json:
+                print(json.dumps(summary), flush=True)
+            else:
+                print(format_summary(summary), flush=True)
+            return EXIT_OK if ev.event == "reached" else EXIT_FAILED
+    _say(f"touchpath run: no end of run {run_id} within {args.timeout:.0f} s")
+    return EXIT_FAILED
