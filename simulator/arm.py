@@ -173,7 +173,8 @@ def add_arm(spec: mujoco.MjSpec, table: tuple[DHRow, ...] = PAPER_DH) -> mujoco.
         joint.type = mujoco.mjtJoint.mjJNT_HINGE
         joint.axis = np.array([0.0, 0.0, 1.0])
         joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
-        joint.range = JOINT_LIMITS[i].copy()
+        # The spec's angle unit applies to joint ranges (MJCF's default is degrees).
+        joint.range = JOINT_LIMITS[i] * (180.0 / np.pi if spec.compiler.degree else 1.0)
         joint.armature = float(ARMATURE[i])
         # Link geometry in this body's frame: along z by d, then along the rotated x by a.
         elbow = np.array([0.0, 0.0, row.d])

@@ -55,6 +55,8 @@ class Primitive(NamedTuple):
     quat_xyzw: Sequence[float] = (0.0, 0.0, 0.0, 1.0)
     name: str | None = None
     rgba: Sequence[float] = (0.8, 0.5, 0.2, 1.0)
+    condim: int = 3
+    """MuJoCo contact dimensionality: 1 frictionless, 3 with sliding friction."""
 
 
 class SceneDynamics(Protocol):
@@ -112,6 +114,7 @@ def _add_primitive(body: mujoco.MjsBody, prim: Any, collide: bool, massless: boo
     x, y, z, w = (float(v) for v in prim.quat_xyzw)
     geom.quat = np.array([w, x, y, z])  # MuJoCo order stays inside simulator/
     geom.rgba = np.asarray(getattr(prim, "rgba", (0.8, 0.5, 0.2, 1.0)), dtype=float)
+    geom.condim = int(getattr(prim, "condim", 3))
     if not collide:
         geom.contype = 0
         geom.conaffinity = 0

@@ -44,3 +44,9 @@ def test_only_held_object_geoms_collide():
     (held,) = arm.held_geoms
     assert m.geom_contype[held] != 0
     assert m.body_mass[arm.held_body] == 0.0
+
+
+def test_compiled_joint_limits_are_in_radians():
+    """The compiled joint ranges equal JOINT_LIMITS in rad, whatever the spec's angle unit."""
+    arm = build_model()
+    np.testing.assert_allclose(arm.model.jnt_range[:6], JOINT_LIMITS)

@@ -1,0 +1,247 @@
+"""Following a sampled Cartesian path at 1 kHz: checks, joint-space plan, and the tick loop.
+
+A path is ``poses`` (M, 6) ``[x, y, z, rx, ry, rz]`` (base frame, rotation vectors relative to
+``R_ref``) at ``times`` (M,) s from the start. The executor:
+
+1. checks the Cartesian speed between samples (:func:`check_tcp_speed`);
+2. resamples the path every ``ik_dt`` (linear interpolation of the pose components, the same
+   space the planner's spline lives in) and solves IK along it, warm-started
+   (:func:`plan_joints`), then checks joint speeds (:func:`check_joint_speed`);
+3. interpolates joint references per 1 ms tick (:func:`tick_references`) and runs
+   :func:`follow`, which steps the physics, senses the wrench and stops on contact.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from typing import NamedTuple
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from simulator.arm import DOF, JOINT_VEL_LIMITS
+from simulator.ik import IKSolver
+from simulator.pose import absolute_rotations
+from simulator.sim import ArmSim
+
+__all__ = [
+    "FollowOutcome",
+    "JointPlan",
+    "check_joint_speed",
+    "check_tcp_speed",
+    "follow",
+    "plan_joints",
+    "resample",
+    "retrace",
+    "tick_references",
+]
+
+SPEED_TOLERANCE = 1.02  # 2 % over a limit is rounding in the planner's timing, not a fault
+
+
+class JointPlan(NamedTuple):
+    """IK nodes of a path: times ``t`` (K,) s, joints ``q`` (K, 6) rad, poses (K, 6)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    poses: np.ndarray
+
+
+class FollowOutcome(NamedTuple):
+    """How :func:`follow` ended.
+
+    ``status`` is ``reached``, ``contact`` or ``stopped``; ``time_s`` is the path time of the
+    measurement; ``q`` (6,) rad, ``position`` (3,) m and ``rotation`` (3, 3) the arm state the
+    wrench (6,) was measured at; ``distance_m`` the TCP distance travelled; ``tick`` the index
+    of the last tick run.
+    """
+
+    status: str
+    tick: int
+    time_s: float
+    q: np.ndarray
+    position: np.ndarray
+    rotation: np.ndarray
+    wrench: np.ndarray
+    distance_m: float
+
+
+def check_tcp_speed(
+    poses: np.ndarray, times: np.ndarray, max_speed: float, max_angular_speed: float
+) -> str:
+    """Reason string if a segment's TCP speed exceeds ``max_speed`` (m/s) or its rotation
+    rate exceeds ``max_angular_speed`` (rad/s), else ``""``. ``poses`` (M, 6), ``times`` (M,).
+    """
+    dt = np.diff(times)  # (M-1,)
+    lin = np.linalg.norm(np.diff(poses[:, :3], axis=0), axis=1) / dt
+    k = int(np.argmax(lin))
+    if lin[k] > max_speed * SPEED_TOLERANCE:
+        return (
+            f"over speed: TCP speed {lin[k]:.3g} m/s between samples {k} and {k + 1} exceeds "
+            f"the limit {max_speed:.3g} m/s"
+        )
+    rots = Rotation.from_rotvec(poses[:, 3:])
+    # R_{k+1} R_k^T = Rot(r_{k+1}) Rot(r_k)^T: the reference orientation cancels.
+    ang = (rots[1:] * rots[:-1].inv()).magnitude() / dt
+    k = int(np.argmax(ang))
+    if ang[k] > max_angular_speed * SPEED_TOLERANCE:
+        return (
+            f"over speed: TCP rotation rate {ang[k]:.3g} rad/s between samples {k} and {k + 1} "
+            f"exceeds the limit {max_angular_speed:.3g} rad/s"
+        )
+    return ""
+
+
+def resample(poses: np.ndarray, times: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray]:
+    """Poses (K, 6) at times (K,) every ``dt`` s from 0 to ``times[-1]`` (end included),
+    interpolated linearly per component from ``poses`` (M, 6) at ``times`` (M,)."""
+    t_end = float(times[-1])
+    n = max(1, int(np.ceil(t_end / dt - 1e-9)))
+    t = np.minimum(np.arange(n + 1) * dt, t_end)  # (K,)
+    out = np.column_stack([np.interp(t, times, poses[:, j]) for j in range(6)])
+    return t, out
+
+
+def plan_joints(
+    ik: IKSolver,
+    poses: np.ndarray,
+    times: np.ndarray,
+    R_ref: np.ndarray,
+    q_start: np.ndarray,
+    ik_dt: float = 0.01,
+) -> tuple[JointPlan | None, str]:
+    """IK along the path resampled every ``ik_dt`` s, warm-started from ``q_start`` (6,).
+
+    Returns the plan and ``""``, or None and the reason (``unreachable: ...``).
+    """
+    t, samples = resample(poses, times, ik_dt)
+    rotations = absolute_rotations(samples[:, 3:], R_ref)  # (K, 3, 3)
+    res = ik.solve_path(samples[:, :3], rotations, q_start)
+    if not res.ok:
+        k = res.failed_index
+        where = f"at t = {t[k]:.3f} s, position {np.round(samples[k, :3], 4).tolist()}"
+        return None, f"unreachable: {res.reason} ({where})"
+    return JointPlan(t, res.q, samples), ""
+
+
+def check_joint_speed(plan: JointPlan, limits: np.ndarray = JOINT_VEL_LIMITS) -> str:
+    """Reason string if any joint's speed between IK nodes exceeds ``limits`` (6,) rad/s."""
+    if len(plan.t) < 2:
+        return ""
+    qd = np.abs(np.diff(plan.q, axis=0)) / np.diff(plan.t)[:, None]  # (K-1, 6)
+    ratio = qd / limits
+    k, j = np.unravel_index(int(np.argmax(ratio)), ratio.shape)
+    if ratio[k, j] > SPEED_TOLERANCE:
+        return (
+            f"over speed: joint {j + 1} would move at {qd[k, j]:.3g} rad/s near t = "
+            f"{plan.t[k]:.3f} s, limit {limits[j]:.3g} rad/s"
+        )
+    return ""
+
+
+def tick_references(plan: JointPlan, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per-tick servo references: times (T,) s, joints (T, 6) rad and velocities (T, 6) rad/s.
+
+    Tick ``k`` runs from ``k dt`` to ``(k+1) dt`` and aims at the plan at ``(k+1) dt``; the
+    velocity reference is the slope of the joint-linear interpolation, zero on the last tick.
+    """
+    t_end = float(plan.t[-1])
+    T = max(1, int(np.ceil(t_end / dt - 1e-9)))
+    t = np.minimum((np.arange(T) + 1) * dt, t_end)  # (T,)
+    q = np.column_stack([np.interp(t, plan.t, plan.q[:, j]) for j in range(DOF)])
+    slopes = np.diff(plan.q, axis=0) / np.diff(plan.t)[:, None]  # (K-1, 6)
+    seg = np.clip(np.searchsorted(plan.t, t - 0.5 * dt, side="right") - 1, 0, len(slopes) - 1)
+    qd = slopes[seg] if len(slopes) else np.zeros((T, DOF))
+    qd[-1] = 0.0
+    return t, q, np.ascontiguousarray(qd)
+
+
+def _pace(realtime: bool, wall0: float, sim_elapsed: float) -> None:
+    if realtime:
+        ahead = wall0 + sim_elapsed - time.perf_counter()
+        if ahead > 0.0:
+            time.sleep(ahead)
+
+
+def follow(
+    sim: ArmSim,
+    q_ref: np.ndarray,
+    qd_ref: np.ndarray,
+    threshold_n: float,
+    should_stop: Callable[[], bool],
+    *,
+    realtime: bool = False,
+    on_tick: Callable[[int, np.ndarray], None] | None = None,
+    tick_every: int = 20,
+) -> FollowOutcome:
+    """Run the servo along ``q_ref`` / ``qd_ref`` (T, 6), one row per 1 ms tick.
+
+    After each step the wrench is measured; ``|f| > threshold_n`` (N) ends the run with
+    ``contact`` and the state the wrench belongs to. ``should_stop()`` is polled every tick
+    (``stopped``). ``on_tick(k, wrench)`` is called every ``tick_every`` ticks (state
+    snapshots). ``realtime`` paces the loop to the wall clock.
+    """
+    data, sensor, dt = sim.data, sim.sensor, sim.dt
+    adr = sim.arm.qpos_adr
+    site = sim.arm.tcp_site
+    thr2 = threshold_n * threshold_n
+    T = len(q_ref)
+    distance = 0.0
+    last_pos = data.site_xpos[site].copy()
+    wall0 = time.perf_counter()
+    wrench = np.zeros(6)
+    q_before = sim.joints()
+    for k in range(T):
+        if should_stop():
+            pos, rot = sim.tcp()
+            return FollowOutcome("stopped", k, k * dt, sim.joints(), pos, rot, wrench, distance)
+        q_before = data.qpos[adr]  # fancy index: a copy, the joints the wrench will belong to
+        sim.step(q_ref[k], qd_ref[k])
+        wrench = sensor.true_wrench(data) if data.ncon else np.zeros(6)
+        if sensor.noise_sigma:
+            wrench = wrench + sensor.noise()
+        if wrench[0] * wrench[0] + wrench[1] * wrench[1] + wrench[2] * wrench[2] > thr2:
+            # Kinematics in data are of this step's start, like the contact forces.
+            pos, rot = sim.tcp()
+            distance += float(np.linalg.norm(pos - last_pos))
+            return FollowOutcome("contact", k, k * dt, q_before, pos, rot, wrench, distance)
+        if k % 10 == 9:
+            pos = data.site_xpos[site]
+            distance += float(np.linalg.norm(pos - last_pos))
+            last_pos = pos.copy()
+            _pace(realtime, wall0, (k + 1) * dt)
+        if on_tick is not None and k % tick_every == 0:
+            on_tick(k, wrench)
+    sim.hold(1)  # one more step so the kinematics in data are of the final state
+    pos, rot = sim.tcp()
+    distance += float(np.linalg.norm(pos - last_pos))
+    return FollowOutcome("reached", T - 1, T * dt, sim.joints(), pos, rot, wrench, distance)
+
+
+def retrace(
+    sim: ArmSim,
+    q_ref: np.ndarray,
+    qd_ref: np.ndarray,
+    upto: int,
+    q_start: np.ndarray,
+    should_stop: Callable[[], bool],
+    *,
+    realtime: bool = False,
+) -> bool:
+    """Drive back along ticks ``upto .. 0`` of ``q_ref`` (the executed part, reversed), no
+    contact check (the way back is the only motion known to be free), then settle at
+    ``q_start`` (6,). Returns False if ``should_stop()`` interrupted it."""
+    wall0 = time.perf_counter()
+    for n, k in enumerate(range(upto, -1, -1)):
+        if should_stop():
+            return False
+        # Tick k aimed at the plan at (k+1) dt; going back, aim at k dt.
+        target = q_ref[k - 1] if k > 0 else q_start
+        sim.step(target, -qd_ref[k])
+        if n % 10 == 9:
+            _pace(realtime, wall0, (n + 1) * sim.dt)
+    zero = np.zeros(DOF)
+    for _ in range(50):
+        sim.step(q_start, zero)
+    return True
