@@ -1,0 +1,125 @@
+"""One path correction (paper 4.3-4.5): optimise the control points against the contact
+history, then maybe insert one control point. Transport-agnostic and pure apart from the
+optional IK callable the baseline needs."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from planner.baseline import IK, build_baseline_cost
+from planner.contact import Contact
+from planner.cost_kernel import CostFunction, build_cost
+from planner.errors import PlannerError
+from planner.insertion import decide_insertion, insert_control_point
+from planner.optimizer import Optimizer, ScipyNelderMead, initial_simplex
+from planner.params import MethodParams
+
+Array = NDArray[np.float64]
+Method = Literal["proposed", "baseline"]
+
+__all__ = ["METHODS", "CorrectionReport", "Method", "build_method_cost", "correct"]
+
+METHODS: tuple[str, ...] = ("proposed", "baseline")
+
+
+@dataclass(frozen=True)
+class CorrectionReport:
+    """What one correction did. X, X_init (N', 6): control points after optimisation and
+    insertion; cost_* are L of (7) at the start point and at the optimum (before insertion);
+    insert_index is the new point's row in X when ``inserted``."""
+
+    X: Array
+    X_init: Array
+    cost_before: float
+    cost_after: float
+    nfev: int
+    nit: int
+    converged: bool
+    inserted: bool
+    insert_index: int | None
+    e_max: float
+    seconds: float
+    method: str
+
+
+def build_method_cost(
+    X_init: Array,
+    contacts: Sequence[Contact],
+    params: MethodParams,
+    method: str = "proposed",
+    ik: IK | None = None,
+) -> CostFunction:
+    """The objective of ``method`` ("proposed" or "baseline"; the baseline needs ``ik``)."""
+    if method == "proposed":
+        return build_cost(X_init, contacts, params)
+    if method == "baseline":
+        if ik is None:
+            raise PlannerError("method 'baseline' needs an ik(poses (M, 6)) -> joints callable")
+        return build_baseline_cost(X_init, contacts, params, ik)
+    raise PlannerError(f"unknown method {method!r}; valid: {list(METHODS)}")
+
+
+def correct(
+    X: Array,
+    X_init: Array,
+    contacts: Sequence[Contact],
+    params: MethodParams,
+    method: str = "proposed",
+    ik: IK | None = None,
+    optimizer: Optimizer | None = None,
+) -> CorrectionReport:
+    """Correct control points X (N, 6) against the contact history (paper (6)).
+
+    Start and goal stay fixed; the N - 2 interior points are optimised by Nelder-Mead from
+    X with maxfev = maxfev_per_dof * D. With only start and goal (N = 2) there is nothing to
+    move, so the segment's midpoint is inserted first (into X and X_init). Afterwards the
+    insertion test of 4.5 may add one point (``params.insertion``).
+    """
+    t0 = time.perf_counter()
+    X = np.array(X, dtype=float)
+    X_init = np.array(X_init, dtype=float)
+    if X.shape != X_init.shape or X.ndim != 2 or X.shape[1] != 6:
+        raise PlannerError(f"X and X_init must both be (N, 6), got {X.shape}, {X_init.shape}")
+    if X.shape[0] == 2:
+        X = np.vstack([X[0], 0.5 * (X[0] + X[1]), X[1]])
+        X_init = np.vstack([X_init[0], 0.5 * (X_init[0] + X_init[1]), X_init[1]])
+    cost = build_method_cost(X_init, contacts, params, method, ik)
+    z0 = cost.pack(X)
+    d = X.shape[0] - 2
+    opt = optimizer if optimizer is not None else ScipyNelderMead()
+    res = opt.minimize(
+        cost,
+        initial_simplex(z0, params),
+        maxfev=params.maxfev_per_dof * d,
+        fatol=params.fatol,
+        xatol=params.xatol,
+    )
+    cost_before = float(cost(z0))
+    X_new = cost.unpack(res.x)
+    inserted, index, e_max = False, None, 0.0
+    if params.insertion:
+        decision = decide_insertion(X_new, contacts, params)
+        e_max = decision.e_max
+        if decision.insert:
+            X_new, X_init = insert_control_point(X_new, X_init, decision)
+            inserted, index = True, decision.new_index
+    return CorrectionReport(
+        X=X_new,
+        X_init=X_init,
+        cost_before=cost_before,
+        cost_after=float(res.fun),
+        nfev=res.nfev,
+        nit=res.nit,
+        converged=res.converged,
+        inserted=inserted,
+        insert_index=index,
+        e_max=float(e_max),
+        seconds=time.perf_counter() - t0,
+        method=method,
+    )
