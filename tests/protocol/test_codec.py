@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 from typing import Any
@@ -285,3 +286,15 @@ def test_invalid_utf8_is_decode_error() -> None:
     """A msgpack string with invalid UTF-8 is a DecodeError, not a UnicodeDecodeError."""
     with pytest.raises(DecodeError):
         decode(b"\x81\xa1\xff\x01")
+
+
+def test_deeply_nested_payload_is_a_protocol_error() -> None:
+    """Arrays nested 100,000 deep (a stack-overflow attempt) are refused cleanly."""
+    with pytest.raises(DecodeError):
+        decode(b"\x91" * 100_000 + b"\x00")
+    obj = _map("job_event")
+    obj["summary"] = {"deep": 0}
+    # msgpack's packer refuses such depth, so splice the nesting into the encoded bytes.
+    data = _pack(obj).replace(b"\xa4deep\x00", b"\xa4deep" + b"\x91" * 5000 + b"\x00")
+    with contextlib.suppress(ProtocolError):
+        decode(data)

@@ -1,0 +1,209 @@
+"""Building blocks of a node loop: an inbox fed by Zenoh callbacks, and stamped publishers.
+
+Zenoh runs callbacks on its own threads; blocking there, or calling Zenoh from there, stalls
+the session. So callbacks here only decode and enqueue, and the node's own thread takes
+events from the :class:`Inbox` and does the work (including replying to queries).
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import zenoh
+
+from protocol.codec import decode, encode
+from protocol.errors import ProtocolError
+from protocol.messages import Message
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Event:
+    """One inbox item: a decoded message from a subscription or a query to answer.
+
+    ``source`` is the label the callback was made with (usually the key's purpose, e.g.
+    ``"trajectory"``); ``query`` is set for queryables and must be replied to by the node
+    thread; ``received`` is ``time.monotonic()`` at arrival, s.
+    """
+
+    source: str
+    msg: Message | None
+    query: zenoh.Query | None = None
+    received: float = 0.0
+
+
+class Inbox:
+    """A bounded queue of :class:`Event` with Zenoh callback factories that feed it.
+
+    Malformed payloads are logged with the decoder's reason and dropped; a callback never
+    raises. When the queue is full new events are dropped (and logged) rather than blocking
+    Zenoh's thread.
+    """
+
+    def __init__(self, maxsize: int = 1024) -> None:
+        self.queue: queue.Queue[Event] = queue.Queue(maxsize=maxsize)
+        self.dropped = 0
+        """Events refused (malformed or queue full) since creation."""
+
+    def _put(self, event: Event) -> None:
+        try:
+            self.queue.put_nowait(event)
+        except queue.Full:
+            self.dropped += 1
+            log.warning("inbox full, dropping %s event", event.source)
+
+    def subscriber(
+        self, source: str, expected: type[Message] | None = None
+    ) -> Callable[[zenoh.Sample], None]:
+        """A subscriber callback decoding each sample as ``expected`` into an Event."""
+
+        def on_sample(sample: zenoh.Sample) -> None:
+            try:
+                msg = decode(sample.payload.to_bytes(), expected)
+            except ProtocolError as exc:
+                self.dropped += 1
+                log.warning("dropping malformed %s on %s: %s", source, sample.key_expr, exc)
+                return
+            except Exception:  # a callback must never raise into Zenoh
+                self.dropped += 1
+                log.exception("dropping %s on %s", source, sample.key_expr)
+                return
+            self._put(Event(source, msg, None, time.monotonic()))
+
+        return on_sample
+
+    def queryable(
+        self, source: str, expected: type[Message] | None = None
+    ) -> Callable[[zenoh.Query], None]:
+        """A queryable callback enqueuing each query with its decoded payload.
+
+        A query without payload gives ``msg=None`` (e.g. an ``info`` request). A malformed
+        payload is answered at once with ``reply_err`` carrying the reason (a reply error is
+        local and non-blocking) and not enqueued.
+        """
+
+        def on_query(query: zenoh.Query) -> None:
+            try:
+                payload = query.payload
+                msg = decode(payload.to_bytes(), expected) if payload else None
+            except ProtocolError as exc:
+                self.dropped += 1
+                log.warning("refusing malformed %s query: %s", source, exc)
+                try:
+                    query.reply_err(str(exc).encode())
+                except Exception:
+                    log.exception("reply_err failed")
+                return
+            except Exception:
+                self.dropped += 1
+                log.exception("dropping %s query", source)
+                return
+            self._put(Event(source, msg, query, time.monotonic()))
+
+        return on_query
+
+    def get(self, timeout: float | None = None) -> Event | None:
+        """The next event, or None after ``timeout`` seconds."""
+        try:
+            return self.queue.get(timeout=timeout)
+        except queue.Empty:
+            return None
+
+
+class Sequencer:
+    """Stamps outgoing messages with this node's sender name, a sequence number and time."""
+
+    def __init__(self, sender: str) -> None:
+        self.sender = sender
+        self._seq = 0
+        self._lock = threading.Lock()
+
+    def stamp(self, msg: Message) -> Message:
+        """A copy of ``msg`` with sender, the next seq and a fresh stamp_ns."""
+        with self._lock:
+            seq = self._seq
+            self._seq += 1
+        update: dict[str, Any] = {"sender": self.sender, "seq": seq, "stamp_ns": time.time_ns()}
+        return msg.model_copy(update=update)
+
+
+def reliable_publisher(session: zenoh.Session, key: str) -> zenoh.Publisher:
+    """Publisher for messages that must arrive (trajectory, result, events): block, never drop."""
+    return session.declare_publisher(
+        key,
+        congestion_control=zenoh.CongestionControl.BLOCK,
+        reliability=zenoh.Reliability.RELIABLE,
+        priority=zenoh.Priority.DATA_HIGH,
+    )
+
+
+def stream_publisher(session: zenoh.Session, key: str) -> zenoh.Publisher:
+    """Publisher for latest-only streams (state, heartbeats): drop rather than delay."""
+    return session.declare_publisher(
+        key,
+        congestion_control=zenoh.CongestionControl.DROP,
+        reliability=zenoh.Reliability.BEST_EFFORT,
+        express=True,
+    )
+
+
+class Outbox:
+    """A publisher on one key that stamps (sender, seq) and encodes each message."""
+
+    def __init__(self, publisher: zenoh.Publisher, sequencer: Sequencer) -> None:
+        self.publisher = publisher
+        self.sequencer = sequencer
+
+    def put(self, msg: Message) -> Message:
+        """Stamp, encode and publish ``msg``; returns the stamped message that was sent."""
+        stamped = self.sequencer.stamp(msg)
+        self.publisher.put(encode(stamped))
+        return stamped
+
+    def close(self) -> None:
+        """Undeclare the publisher."""
+        self.publisher.undeclare()
+
+
+def reply(query: zenoh.Query, msg: Message, sequencer: Sequencer | None = None) -> None:
+    """Answer a query with one message (stamped if a sequencer is given) and finish it."""
+    if sequencer is not None:
+        msg = sequencer.stamp(msg)
+    try:
+        query.reply(query.key_expr, encode(msg))
+    finally:
+        query.drop()
+
+
+def query_one(
+    session: zenoh.Session,
+    key: str,
+    request: Message | None,
+    expected: type[Message],
+    timeout_s: float = 2.0,
+) -> Message:
+    """Send a query (payload ``request`` or none) and return the first valid reply.
+
+    Raises TimeoutError if no valid reply arrives within ``timeout_s``; reply errors and
+    malformed replies are logged and skipped.
+    """
+    payload = encode(request) if request is not None else None
+    replies = session.get(key, payload=payload, timeout=timeout_s)
+    for rep in replies:
+        if rep.ok is None:
+            err = rep.err
+            reason = err.payload.to_bytes().decode(errors="replace") if err else "?"
+            log.warning("query %s: error reply: %s", key, reason)
+            continue
+        try:
+            return decode(rep.ok.payload.to_bytes(), expected)
+        except ProtocolError as exc:
+            log.warning("query %s: malformed reply: %s", key, exc)
+    raise TimeoutError(f"no valid reply on {key} within {timeout_s} s")

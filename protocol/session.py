@@ -1,0 +1,155 @@
+"""Opening a Zenoh session the touchpath way: explicit config, loopback by default.
+
+Default topology on one machine: the executor (simulator server or hardware bridge) is the
+*hub* and listens on ``tcp/127.0.0.1:7447``; every other node connects there and also listens
+on an ephemeral loopback port, so Zenoh's gossip lets the other peers (planner, CLI clients)
+find and link to each other directly. Multicast scouting is off, so nothing leaves the host.
+
+For several hosts, routers, TLS or access control, pass a JSON5 Zenoh config file with
+``--zenoh-config`` (or set ``ZENOH_CONFIG``); no code changes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import os
+import signal
+import threading
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from types import FrameType
+
+import zenoh
+
+from protocol import keys
+
+log = logging.getLogger(__name__)
+
+DEFAULT_HOST = "127.0.0.1"
+DEFAULT_PORT = 7447
+CONFIG_ENV = "ZENOH_CONFIG"
+PORT_ENV = "TOUCHPATH_ZENOH_PORT"
+"""Environment variable overriding DEFAULT_PORT (e.g. to run two stacks side by side)."""
+
+
+def endpoint(port: int | None = None, host: str = DEFAULT_HOST) -> str:
+    """A TCP locator ``tcp/<host>:<port>``; port defaults to $TOUCHPATH_ZENOH_PORT or 7447."""
+    if port is None:
+        port = int(os.environ.get(PORT_ENV, DEFAULT_PORT))
+    return f"tcp/{host}:{port}"
+
+
+def make_config(
+    *,
+    hub: bool,
+    listen: Sequence[str] | None = None,
+    connect: Sequence[str] | None = None,
+    config_file: str | Path | None = None,
+    port: int | None = None,
+) -> zenoh.Config:
+    """Build the Zenoh config of a node.
+
+    ``hub`` nodes (executors) listen on ``endpoint(port)``; the others connect to it and
+    listen on an ephemeral loopback port. Explicit ``listen``/``connect`` lists replace those
+    defaults. With ``config_file`` (or $ZENOH_CONFIG) the file is the base and only explicit
+    lists override it; otherwise the config is peer mode with multicast scouting off.
+    """
+    path = config_file if config_file is not None else os.environ.get(CONFIG_ENV) or None
+    if path is not None:
+        config = zenoh.Config.from_file(str(path))
+        if listen:
+            config.insert_json5("listen/endpoints", json.dumps(list(listen)))
+        if connect:
+            config.insert_json5("connect/endpoints", json.dumps(list(connect)))
+        return config
+    hub_endpoint = endpoint(port)
+    if listen is None or not listen:
+        listen = [hub_endpoint] if hub else [endpoint(0)]
+    if connect is None or not connect:
+        connect = [] if hub else [hub_endpoint]
+    config = zenoh.Config()
+    # insert_json5 takes JSON text, hence json.dumps even for plain strings.
+    config.insert_json5("mode", json.dumps("peer"))
+    config.insert_json5("listen/endpoints", json.dumps(list(listen)))
+    config.insert_json5("connect/endpoints", json.dumps(list(connect)))
+    config.insert_json5("scouting/multicast/enabled", "false")
+    return config
+
+
+@contextmanager
+def open_session(config: zenoh.Config) -> Iterator[zenoh.Session]:
+    """Open a session for a ``with`` block and always close it (hangs at exit otherwise).
+
+    Close the node's own entities (advanced subscribers first) before the block ends.
+    """
+    session = zenoh.open(config)
+    log.debug("zenoh session %s open", session.zid())
+    try:
+        yield session
+    finally:
+        session.close()
+
+
+def install_stop_handlers(stop: threading.Event | None = None) -> threading.Event:
+    """Make SIGINT and SIGTERM set ``stop`` (returned) instead of killing the process.
+
+    A node's loop polls the event and shuts down cleanly (undeclare, close the session). The
+    first signal restores the default handlers, so a second Ctrl-C kills a stuck process.
+    Call from the main thread.
+    """
+    event = stop if stop is not None else threading.Event()
+
+    def handler(signum: int, _frame: FrameType | None) -> None:
+        log.info("signal %s: stopping", signal.Signals(signum).name)
+        event.set()
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+    signal.signal(signal.SIGINT, handler)
+    signal.signal(signal.SIGTERM, handler)
+    return event
+
+
+def add_session_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the common flags: --cell, --connect, --listen, --port, --zenoh-config."""
+    group = parser.add_argument_group("zenoh")
+    group.add_argument("--cell", default=keys.DEFAULT_CELL, help="robot cell name (key namespace)")
+    group.add_argument(
+        "--connect",
+        action="append",
+        metavar="ENDPOINT",
+        help="endpoint to connect to, e.g. tcp/127.0.0.1:7447 (repeatable)",
+    )
+    group.add_argument(
+        "--listen",
+        action="append",
+        metavar="ENDPOINT",
+        help="endpoint to listen on (repeatable)",
+    )
+    group.add_argument(
+        "--port",
+        type=int,
+        default=None,
+        help=f"loopback port of the executor hub (default ${PORT_ENV} or {DEFAULT_PORT})",
+    )
+    group.add_argument(
+        "--zenoh-config",
+        metavar="FILE",
+        default=None,
+        help=f"JSON5 Zenoh config file (default ${CONFIG_ENV}); replaces the loopback defaults",
+    )
+
+
+def config_from_args(args: argparse.Namespace, *, hub: bool) -> zenoh.Config:
+    """The Zenoh config for parsed :func:`add_session_arguments` flags."""
+    keys.validate_name(args.cell)
+    return make_config(
+        hub=hub,
+        listen=args.listen,
+        connect=args.connect,
+        config_file=args.zenoh_config,
+        port=args.port,
+    )
