@@ -109,7 +109,7 @@ def plan_joints(
     times: np.ndarray,
     R_ref: np.ndarray,
     q_start: np.ndarray,
-    ik_dt: float = 0.01,
+    ik_dt: float = 0.02,
 ) -> tuple[JointPlan | None, str]:
     """IK along the path resampled every ``ik_dt`` s, warm-started from ``q_start`` (6,).
 
@@ -242,6 +242,6 @@ def retrace(
         if n % 10 == 9:
             _pace(realtime, wall0, (n + 1) * sim.dt)
     zero = np.zeros(DOF)
-    for _ in range(50):
+    for _ in range(200):  # settle: 0.2 s at the start pose
         sim.step(q_start, zero)
     return True

@@ -82,6 +82,7 @@ class IKSolver:
         self.full_turn = (self.upper - self.lower) >= 2 * np.pi - 1e-9  # (6,) bool
         self._jacp = np.zeros((3, self.model.nv))
         self._jacr = np.zeros((3, self.model.nv))
+        self._J = np.zeros((6, DOF))
 
     def fk(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """TCP position (3,) m and rotation (3, 3) in the base frame at joints ``q`` (6,)."""
@@ -102,8 +103,10 @@ class IKSolver:
 
     def _jac(self) -> np.ndarray:
         mujoco.mj_jacSite(self.model, self.data, self._jacp, self._jacr, self.arm.tcp_site)
-        dofs = self.arm.dof_adr
-        return np.vstack([self._jacp[:, dofs], self._jacr[:, dofs]])  # (6, 6)
+        J = self._J  # (6, 6)
+        J[:3] = self._jacp[:, self.arm.dof_adr]
+        J[3:] = self._jacr[:, self.arm.dof_adr]
+        return J.copy()
 
     def solve(
         self,
@@ -160,14 +163,20 @@ class IKSolver:
                 break
             J = self._jac()
             lam = 0.5 * float(e @ e) + self.damping_floor
-            dq = np.linalg.solve(J.T @ J + lam * eye, J.T @ e)
-            step = float(np.max(np.abs(dq)))
+            # (J^T J + lam I) is symmetric positive definite: a Cholesky solve, in place.
+            A = J.T @ J + lam * eye
+            dq = J.T @ e
+            mujoco.mju_cholFactor(A, 0.0)
+            mujoco.mju_cholSolve(dq, A, dq.copy())
+            step = float(np.abs(dq).max())
             if step > self.max_step:
                 dq *= self.max_step / step
             q = self._limit(q + dq, wrap)
         return IKResult(q, False, pos_err, rot_err, iters)
 
     def _limit(self, q: np.ndarray, wrap: bool) -> np.ndarray:
+        if (q >= self.lower).all() and (q <= self.upper).all():
+            return q
         if wrap:
             span = self.upper - self.lower
             wrapped = self.lower + np.mod(q - self.lower, span)

@@ -8,6 +8,8 @@ quaternion ``[x, y, z, w]`` (docs/conventions.md). MuJoCo's ``[w, x, y, z]`` nev
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -44,11 +46,13 @@ def rotation_error(R_target: np.ndarray, R: np.ndarray) -> np.ndarray:
     as in the method the paper cites for its IK (ref. [26]).
     """
     E = R_target @ R.T
-    l = np.array([E[2, 1] - E[1, 2], E[0, 2] - E[2, 0], E[1, 0] - E[0, 1]])
-    norm_l = float(np.linalg.norm(l))
-    trace = float(E[0, 0] + E[1, 1] + E[2, 2])
+    (e00, e01, e02), (e10, e11, e12), (e20, e21, e22) = E.tolist()
+    lx, ly, lz = e21 - e12, e02 - e20, e10 - e01
+    norm_l = math.sqrt(lx * lx + ly * ly + lz * lz)
+    trace = e00 + e11 + e22
     if norm_l > 1e-9:
-        return np.asarray(np.arctan2(norm_l, trace - 1.0) / norm_l * l)
+        s = math.atan2(norm_l, trace - 1.0) / norm_l
+        return np.array([s * lx, s * ly, s * lz])
     if trace > 0.0:
         return np.zeros(3)  # identity
     # Angle pi: axis from the diagonal, signs fixed by the off-diagonal terms.

@@ -1,0 +1,387 @@
+"""The MuJoCo executor: follows trajectories on the simulated arm and reports contacts.
+
+Behaviour (docs/conventions.md, "Executor behaviour every backend shares"):
+
+* Before anything moves, a trajectory is checked, in this order, and rejected with a reason:
+  non-finite values, a frame other than ``base``, a TCP position outside the workspace
+  (:class:`Workspace`), a TCP speed or rotation rate over the limit, a sample unreachable by
+  IK (or a branch flip), a joint speed over its limit. A rejected trajectory moves no joint.
+* Then the scene is reset (the cart parked again, each attempt meets the same scene) and the
+  arm placed at the IK solution of the first pose: in simulation the arm starts every attempt
+  exactly at the start pose.
+* The path is followed at 1 kHz; ``should_stop()`` is polled every tick. When ``|f|`` exceeds
+  the trajectory's threshold the arm stops and the contact (pose relative to R_ref as a
+  rotation vector, wrench, joints, progress, time) is reported after the arm has returned to
+  the start: by a reset of the simulation (``homing="reset"``, default) or by retracing the
+  executed part backwards (``homing="retrace"``), as ``Result.homing`` says.
+* Reaching the end of the path without contact is ``reached``; the arm stays at the goal.
+* A stop request during motion ends the trajectory as ``fault`` (reason says stopped); the arm
+  holds where it stopped.
+"""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Callable
+from typing import Any, Literal, NamedTuple
+
+import numpy as np
+
+from bridge.executor import Executor
+from protocol.messages import (
+    Command,
+    CommandReply,
+    Contact,
+    ExecutorInfo,
+    ExecutorState,
+    Mode,
+    Result,
+    Trajectory,
+)
+from simulator.arm import DOF, JOINT_LIMITS, PAPER_DH, ROBOT_NAME
+from simulator.follow import (
+    check_joint_speed,
+    check_tcp_speed,
+    follow,
+    plan_joints,
+    retrace,
+    tick_references,
+)
+from simulator.ik import IKSolver
+from simulator.model import ArmModel, build_model
+from simulator.pose import absolute_rotations, quat_xyzw_to_matrix, relative_rotvec
+from simulator.sim import ArmSim
+
+__all__ = [
+    "DEFAULT_WORKSPACE",
+    "HOME_Q",
+    "MAX_TCP_ANGULAR_SPEED",
+    "MAX_TCP_SPEED",
+    "MujocoExecutor",
+    "Workspace",
+]
+
+MAX_TCP_SPEED = 1.0  # m/s, the executor's own ceiling whatever the trajectory asks
+MAX_TCP_ANGULAR_SPEED = 2.0  # rad/s
+# A ready pose: TCP near (0.5, 0, 0.3) m in the base frame, pointing down.
+HOME_Q = np.array([-1.805, 0.201, -1.727, 0.0, 1.214, -1.805])
+
+HomingMode = Literal["reset", "retrace"]
+
+
+class Workspace(NamedTuple):
+    """Where the TCP may go: a sphere (the arm's reach about the shoulder) above a floor.
+
+    ``center`` (3,) m and ``radius`` m, base frame; ``z_min`` m the lowest TCP height.
+    """
+
+    center: tuple[float, float, float] = (0.0, 0.0, 0.106)
+    radius: float = 0.95
+    z_min: float = 0.0
+
+    def violation(self, positions: np.ndarray) -> str:
+        """Reason string for the first position (M, 3) outside, else ``""``."""
+        dist = np.linalg.norm(positions - np.asarray(self.center), axis=1)  # (M,)
+        out = np.flatnonzero((dist > self.radius) | (positions[:, 2] < self.z_min))
+        if len(out) == 0:
+            return ""
+        k = int(out[0])
+        p = np.round(positions[k], 4).tolist()
+        return (
+            f"outside workspace: sample {k} at {p} m is {dist[k]:.3f} m from the shoulder "
+            f"(reach {self.radius} m) or below z = {self.z_min} m"
+        )
+
+
+DEFAULT_WORKSPACE = Workspace()
+
+
+class _Snapshot(NamedTuple):
+    mode: Mode
+    q: np.ndarray
+    position: np.ndarray
+    rotation: np.ndarray
+    wrench: np.ndarray
+    trajectory_id: str | None
+    progress: float
+
+
+def _reject(traj: Trajectory, reason: str, q: np.ndarray) -> Result:
+    return Result(
+        sender="mujoco",
+        trajectory_id=traj.trajectory_id,
+        run_id=traj.run_id,
+        attempt=traj.attempt,
+        outcome="rejected",
+        reason=reason,
+        distance_m=0.0,
+        final_joint_positions=q.tolist(),
+        homing="none",
+    )
+
+
+class MujocoExecutor(Executor):
+    """The simulated arm as an :class:`bridge.executor.Executor`.
+
+    ``scene``: a scene name for ``scenes.task.load_task`` (None: the bare arm over a floor);
+    ``seed`` perturbs the scene and seeds the noise; ``noise_sigma`` (N, N m) is the wrench
+    noise (None: the task's Table 3 level, 0 without a task); ``realtime`` paces motion to the
+    wall clock; ``homing`` is how the arm returns after a contact. ``obstacles`` and
+    ``held_geoms`` (see :func:`simulator.model.build_model`) add test geometry.
+    """
+
+    def __init__(
+        self,
+        scene: str | None = None,
+        *,
+        seed: int = 0,
+        noise_sigma: float | None = None,
+        realtime: bool = False,
+        homing: HomingMode = "reset",
+        workspace: Workspace = DEFAULT_WORKSPACE,
+        max_tcp_speed: float = MAX_TCP_SPEED,
+        obstacles: Any = (),
+        held_geoms: Any = None,
+    ) -> None:
+        if homing not in ("reset", "retrace"):
+            raise ValueError(f"homing must be 'reset' or 'retrace', got {homing!r}")
+        self.realtime = realtime
+        self.homing: HomingMode = homing
+        self.workspace = workspace
+        self.max_tcp_speed = float(max_tcp_speed)
+        self._extra = {"obstacles": obstacles, "held_geoms": held_geoms}
+        self._lock = threading.RLock()
+        self._stop = threading.Event()
+        self._busy = False
+        self._R_ref = np.eye(3)
+        self._load(scene, seed, noise_sigma)
+
+    # --- scene --------------------------------------------------------------------------
+
+    def _load(self, scene: str | None, seed: int, noise_sigma: float | None) -> None:
+        task = None
+        if scene is not None:
+            from scenes.task import load_task  # scenes is light; imported where needed
+
+            task = load_task(scene)
+        sigma = noise_sigma if noise_sigma is not None else (task.noise_sigma if task else 0.0)
+        arm = build_model(task, seed, **self._extra)
+        self.scene = scene
+        self.task = task
+        self.seed = seed
+        self.noise_sigma = float(sigma)
+        self.arm: ArmModel = arm
+        self.sim = ArmSim(arm, noise_sigma=self.noise_sigma, seed=seed)
+        self.ik = IKSolver(arm)
+        self.home_q = self._task_start_q()
+        self.start_q = self.home_q.copy()
+        self._reset_to(self.home_q)
+        self._snap("idle", None, 0.0, np.zeros(6))
+
+    def _task_start_q(self) -> np.ndarray:
+        task = self.task
+        if task is None:
+            return HOME_Q.copy()
+        seed_q = np.asarray(task.ik_seed_joints_rad or HOME_Q, dtype=float)
+        R_ref = quat_xyzw_to_matrix(np.asarray(task.reference_quat_xyzw))
+        start = np.asarray(task.control_points[0], dtype=float)
+        R = absolute_rotations(start[3:], R_ref)[0]
+        res = self.ik.solve(start[:3], R, seed_q, restarts=20)
+        return res.q if res.ok else seed_q
+
+    def _reset_to(self, q: np.ndarray) -> None:
+        self.sim.reset_scene_state()
+        self.sim.set_joints(q)
+
+    # --- Executor interface ---------------------------------------------------------------
+
+    def info(self) -> ExecutorInfo:
+        """Robot name, DOF, joint limits (rad), DH table, max TCP speed, features."""
+        return ExecutorInfo(
+            sender="mujoco",
+            robot=ROBOT_NAME,
+            dof=DOF,
+            joint_limits=JOINT_LIMITS.tolist(),
+            max_tcp_speed_m_s=self.max_tcp_speed,
+            dh=[list(row) for row in PAPER_DH],
+            features=["reset_scene", "noise"],
+            scene=self.scene,
+        )
+
+    def configure(self, cmd: Command) -> CommandReply:
+        """Handle ``home``, ``stop`` and ``reset_scene`` (scene, seed, noise_sigma)."""
+
+        def reply(ok: bool, reason: str = "") -> CommandReply:
+            return CommandReply(sender="mujoco", command_id=cmd.command_id, ok=ok, reason=reason)
+
+        if cmd.action == "stop":
+            self.stop()
+            return reply(True)
+        if self._busy:
+            return reply(False, f"busy executing; {cmd.action} refused (send stop first)")
+        if cmd.action == "home":
+            self.home()
+            return reply(True)
+        if cmd.action == "reset_scene":
+            scene = cmd.scene if cmd.scene is not None else self.scene
+            seed = cmd.seed if cmd.seed is not None else self.seed
+            sigma = cmd.noise_sigma if cmd.noise_sigma is not None else self.noise_sigma
+            try:
+                with self._lock:
+                    self._load(scene, seed, sigma)
+            except Exception as exc:  # a bad scene name must not kill the server
+                return reply(False, f"reset_scene failed: {exc}")
+            return reply(True)
+        return reply(False, f"unknown action {cmd.action!r}; valid: home, stop, reset_scene")
+
+    def home(self) -> None:
+        """Return to the start pose of the last trajectory (the task start before any)."""
+        with self._lock:
+            self._stop.clear()
+            self._reset_to(self.start_q)
+            self._snap("idle", None, 0.0, np.zeros(6))
+
+    def stop(self) -> None:
+        """Stop motion at the next tick (the arm holds where it is)."""
+        self._stop.set()
+
+    def state(self) -> ExecutorState:
+        """Latest snapshot: mode, joints, TCP pose (rel. current R_ref), wrench, progress."""
+        s = self._state
+        pose = np.concatenate([s.position, relative_rotvec(s.rotation, self._R_ref)])
+        return ExecutorState(
+            sender="mujoco",
+            mode=s.mode,
+            joint_positions=s.q.tolist(),
+            tcp_pose=pose.tolist(),
+            wrench=s.wrench.tolist(),
+            trajectory_id=s.trajectory_id,
+            progress=s.progress,
+        )
+
+    def _snap(self, mode: Mode, traj_id: str | None, progress: float, wrench: np.ndarray) -> None:
+        pos, rot = self.sim.tcp()
+        self._state = _Snapshot(mode, self.sim.joints(), pos, rot, wrench, traj_id, progress)
+
+    def execute(self, traj: Trajectory, should_stop: Callable[[], bool]) -> Result:
+        """Check, then follow ``traj``; returns the Result (see the module docstring)."""
+        with self._lock:
+            self._busy = True
+            self._stop.clear()
+            try:
+                return self._execute(traj, should_stop)
+            finally:
+                self._busy = False
+
+    def _execute(self, traj: Trajectory, should_stop: Callable[[], bool]) -> Result:
+        q_now = self.sim.joints()
+        poses = np.asarray(traj.poses, dtype=float)  # (M, 6)
+        times = np.asarray(traj.times, dtype=float)  # (M,)
+        quat = np.asarray(traj.reference_quat_xyzw, dtype=float)
+        # The protocol refuses these on decode; an executor checks again before moving.
+        if not (np.isfinite(poses).all() and np.isfinite(times).all() and np.isfinite(quat).all()):
+            return _reject(
+                traj, "non-finite value (NaN or Inf) in poses, times or reference", q_now
+            )
+        if poses.ndim != 2 or poses.shape[1] != 6 or times.shape != (len(poses),):
+            return _reject(traj, f"poses must be (M, 6) with M times, got {poses.shape}", q_now)
+        if traj.frame != "base":
+            return _reject(traj, f"frame must be 'base', got {traj.frame!r}", q_now)
+        if len(times) < 2 or np.any(np.diff(times) <= 0.0):
+            return _reject(traj, "times must be strictly increasing", q_now)
+        why = self.workspace.violation(poses[:, :3])
+        if why:
+            return _reject(traj, why, q_now)
+        limit = min(float(traj.max_tcp_speed_m_s), self.max_tcp_speed)
+        why = check_tcp_speed(poses, times, limit, MAX_TCP_ANGULAR_SPEED)
+        if why:
+            return _reject(traj, why, q_now)
+        R_ref = quat_xyzw_to_matrix(quat)
+        plan, why = plan_joints(self.ik, poses, times, R_ref, q_now)
+        if plan is None:
+            return _reject(traj, why, q_now)
+        why = check_joint_speed(plan)
+        if why:
+            return _reject(traj, why, q_now)
+
+        # Accepted: place the arm at the start (simulation reset) and follow.
+        self._R_ref = R_ref
+        self.start_q = plan.q[0].copy()
+        self._reset_to(self.start_q)
+        _, q_ref, qd_ref = tick_references(plan, self.sim.dt)
+        T = len(q_ref)
+        M = len(times)
+        tid = traj.trajectory_id
+
+        def on_tick(k: int, wrench: np.ndarray) -> None:
+            self._snap("executing", tid, min(1.0, (k + 1) / T), wrench)
+
+        def stop_now() -> bool:
+            return self._stop.is_set() or should_stop()
+
+        self._snap("executing", tid, 0.0, np.zeros(6))
+        out = follow(
+            self.sim,
+            q_ref,
+            qd_ref,
+            float(traj.contact_force_threshold_n),
+            stop_now,
+            realtime=self.realtime,
+            on_tick=on_tick,
+        )
+        base: dict[str, Any] = {
+            "sender": "mujoco",
+            "trajectory_id": tid,
+            "run_id": traj.run_id,
+            "attempt": traj.attempt,
+            "distance_m": out.distance_m,
+        }
+        if out.status == "reached":
+            self._snap("idle", tid, 1.0, out.wrench)
+            return Result(
+                outcome="reached",
+                final_joint_positions=self.sim.joints().tolist(),
+                homing="none",
+                **base,
+            )
+        if out.status == "stopped":
+            self._snap("stopped", tid, out.time_s / times[-1], out.wrench)
+            return Result(
+                outcome="fault",
+                reason=f"stopped on request at t = {out.time_s:.3f} s (stop or heartbeat lost)",
+                final_joint_positions=self.sim.joints().tolist(),
+                homing="none",
+                **base,
+            )
+        sample = int(np.searchsorted(times, out.time_s, side="right") - 1)
+        contact = Contact(
+            pose=np.concatenate([out.position, relative_rotvec(out.rotation, R_ref)]).tolist(),
+            wrench=out.wrench.tolist(),
+            joint_positions=out.q.tolist(),
+            progress=min(1.0, max(0.0, sample / (M - 1))),
+            sample_index=max(0, sample),
+            time_s=out.time_s,
+        )
+        self._snap("homing", tid, out.time_s / times[-1], out.wrench)
+        homing = self._return_to_start(q_ref, qd_ref, out.tick, stop_now)
+        self._snap("idle", tid, out.time_s / times[-1], np.zeros(6))
+        return Result(
+            outcome="contact",
+            contact=contact,
+            final_joint_positions=self.sim.joints().tolist(),
+            homing=homing,
+            **base,
+        )
+
+    def _return_to_start(
+        self, q_ref: np.ndarray, qd_ref: np.ndarray, tick: int, stop_now: Callable[[], bool]
+    ) -> Literal["reset", "retrace"]:
+        if self.homing == "retrace":
+            done = retrace(
+                self.sim, q_ref, qd_ref, tick, self.start_q, stop_now, realtime=self.realtime
+            )
+            if done:
+                return "retrace"
+        # Reset (chosen, or a retrace interrupted by stop: the simulation can always reset).
+        self._reset_to(self.start_q)
+        return "reset"
