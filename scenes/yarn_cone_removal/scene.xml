@@ -1,0 +1,43 @@
+<!-- Yarn cone removal (paper Fig. 7b): pull a yarn cone off an inclined peg of a creel and
+     stand it upright on a tray. The cone (held object, task.json) is hollow: its bore (flats
+     at r = 0.028 m) slides over the peg (r = 0.018 m), so it leaves the peg only by moving
+     along the peg's axis, which rises 20 degrees towards the robot; rotating it while the
+     bore is still on the peg jams it. Pegs to either side carry cones (solid stacked
+     cylinders). World frame = robot base frame, z up, metres. Obstacles only; see
+     scenes/README.md. -->
+<mujoco model="yarn_cone_removal">
+  <visual>
+    <global offwidth="1280" offheight="960"/>
+    <headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5"/>
+  </visual>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1="0.62 0.64 0.67" rgb2="0.56 0.58 0.61"
+             width="256" height="256"/>
+    <material name="grid" texture="grid" texrepeat="10 10"/>
+  </asset>
+  <worldbody>
+    <light pos="0.3 -0.6 2.0" dir="0 0.3 -1" diffuse="0.6 0.6 0.6"/>
+    <geom name="floor" type="plane" size="2 2 0.05" material="grid"/>
+    <!-- Creel origin: the target peg's root on the board's front face. Peg axis (tip
+         direction) a = (-cos 20deg, 0, sin 20deg), length 0.14 m. -->
+    <body name="creel" pos="0.78 0 0.45">
+      <geom name="board" type="box" pos="0.01 0 0.025" size="0.01 0.5 0.425"
+            rgba="0.55 0.45 0.35 1"/>
+      <geom name="creel_foot" type="box" pos="0.06 0 -0.43" size="0.08 0.5 0.02"
+            rgba="0.35 0.38 0.42 1"/>
+      <geom name="peg_target" type="cylinder" fromto="0.01 0.000 -0.003640 -0.131557 0.000 0.047883" size="0.018" rgba="0.6 0.6 0.62 1"/>
+      <geom name="peg_left" type="cylinder" fromto="0.01 0.300 -0.003640 -0.131557 0.300 0.047883" size="0.018" rgba="0.6 0.6 0.62 1"/>
+      <geom name="cone_left_0" type="cylinder" fromto="-0.037588 0.300 0.013681 -0.087704 0.300 0.031922" size="0.0775" rgba="0.85 0.3 0.3 1"/>
+      <geom name="cone_left_1" type="cylinder" fromto="-0.087704 0.300 0.031922 -0.137822 0.300 0.050163" size="0.0625" rgba="0.85 0.3 0.3 1"/>
+      <geom name="cone_left_2" type="cylinder" fromto="-0.137822 0.300 0.050163 -0.187939 0.300 0.068404" size="0.0475" rgba="0.85 0.3 0.3 1"/>
+      <geom name="peg_right" type="cylinder" fromto="0.01 -0.300 -0.003640 -0.131557 -0.300 0.047883" size="0.018" rgba="0.6 0.6 0.62 1"/>
+      <geom name="cone_right_0" type="cylinder" fromto="-0.037588 -0.300 0.013681 -0.087704 -0.300 0.031922" size="0.0775" rgba="0.85 0.3 0.3 1"/>
+      <geom name="cone_right_1" type="cylinder" fromto="-0.087704 -0.300 0.031922 -0.137822 -0.300 0.050163" size="0.0625" rgba="0.85 0.3 0.3 1"/>
+      <geom name="cone_right_2" type="cylinder" fromto="-0.137822 -0.300 0.050163 -0.187939 -0.300 0.068404" size="0.0475" rgba="0.85 0.3 0.3 1"/>
+    </body>
+    <!-- Tray the cone is stood on (top at z = 0.15 m). -->
+    <body name="tray" pos="0.44 -0.23 0.075">
+      <geom name="tray" type="box" size="0.14 0.19 0.075" rgba="0.35 0.5 0.4 1"/>
+    </body>
+  </worldbody>
+</mujoco>
