@@ -63,7 +63,7 @@ def _assert_rejected_without_motion(ex: MujocoExecutor, traj: Trajectory, word: 
 
 def test_nan_trajectory_is_rejected_without_motion(executor):
     """A trajectory carrying NaN (bypassing decode validation) is rejected; nothing moves."""
-    good = _line(_pose(P_HOME), _pose(P_HOME - [0, 0.1, 0]))
+    good = _line(_pose(P_HOME), _pose(P_HOME - np.array([0, 0.1, 0])))
     poses = [list(p) for p in good.poses]
     poses[3][1] = float("nan")
     bad = Trajectory.model_construct(**{**dict(good), "poses": poses})
@@ -84,13 +84,13 @@ def test_unreachable_trajectory_is_rejected_without_motion(executor):
 
 def test_over_speed_trajectory_is_rejected_without_motion(executor):
     """A path timed faster than its speed limit is rejected as over speed; nothing moves."""
-    traj = _line(_pose(P_HOME), _pose(P_HOME - [0, 0.2, 0]), speed=0.8, max_speed=0.5)
+    traj = _line(_pose(P_HOME), _pose(P_HOME - np.array([0, 0.2, 0])), speed=0.8, max_speed=0.5)
     _assert_rejected_without_motion(executor, traj, "over speed")
 
 
 def test_path_into_obstacle_reports_contact_and_returns_to_start(executor):
     """A path into a wall stops with a wrench out of the wall; the arm is back at the start."""
-    traj = _line(_pose(P_HOME), _pose(P_HOME + [0, 0.3, 0]))
+    traj = _line(_pose(P_HOME), _pose(P_HOME + np.array([0, 0.3, 0])))
     res = executor.execute(traj, _never)
     assert res.outcome == "contact" and res.homing == "reset"
     c = res.contact
@@ -110,14 +110,14 @@ def test_path_into_obstacle_reports_contact_and_returns_to_start(executor):
 def test_contact_with_retrace_homing_returns_along_the_path():
     """With homing='retrace' the arm drives back along the executed path to the start."""
     ex = MujocoExecutor(held_geoms=[OBJECT], obstacles=[WALL], homing="retrace")
-    res = ex.execute(_line(_pose(P_HOME), _pose(P_HOME + [0, 0.3, 0])), _never)
+    res = ex.execute(_line(_pose(P_HOME), _pose(P_HOME + np.array([0, 0.3, 0]))), _never)
     assert res.outcome == "contact" and res.homing == "retrace"
     np.testing.assert_allclose(ex.sim.joints(), ex.start_q, atol=2e-3)
 
 
 def test_free_path_is_reached(executor):
     """A path away from the wall reaches its end; the TCP is at the goal."""
-    goal = P_HOME + [0.0, -0.25, 0.1]
+    goal = P_HOME + np.array([0.0, -0.25, 0.1])
     res = executor.execute(_line(_pose(P_HOME), _pose(goal)), _never)
     assert res.outcome == "reached" and res.homing == "none"
     pos, _ = executor.sim.tcp()
@@ -133,7 +133,8 @@ def test_should_stop_halts_motion_as_fault(executor):
         calls["n"] += 1
         return calls["n"] > 100
 
-    res = executor.execute(_line(_pose(P_HOME), _pose(P_HOME - [0, 0.3, 0])), stop_after_100)
+    traj = _line(_pose(P_HOME), _pose(P_HOME - np.array([0, 0.3, 0])))
+    res = executor.execute(traj, stop_after_100)
     assert res.outcome == "fault" and res.homing == "none" and res.reason
     assert executor.state().mode == "stopped"
     assert res.distance_m < 0.03
