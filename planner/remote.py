@@ -27,6 +27,7 @@ from numpy.typing import NDArray
 
 from planner.contact import Contact
 from planner.errors import PlannerError
+from planner.loop import FollowOutcome
 from planner.spline import sample_for_execution
 from planner.store import RunStore
 from protocol.messages import Command, CommandReply, ExecutorInfo, Result, Trajectory
@@ -62,15 +63,6 @@ class RunStoppedError(PlannerError):
 
 
 @dataclass(frozen=True)
-class FollowReport:
-    """What one attempt did: reached the goal, or the contact it met; distance in m."""
-
-    reached: bool
-    contact: Contact | None
-    distance_m: float
-
-
-@dataclass(frozen=True)
 class SceneSetup:
     """How to (re)configure a simulator for this run; ignored by executors without the feature."""
 
@@ -79,8 +71,8 @@ class SceneSetup:
     noise_sigma: float
 
 
-Notify = Callable[[str, str], None]
-"""``notify(event, message)``: progress for the client (event is a JobEvent kind)."""
+Notify = Callable[[str, str, int], None]
+"""``notify(event, message, attempt)``: progress for the client (event is a JobEvent kind)."""
 
 
 def trajectory_id(run_id: str, attempt: int) -> str:
@@ -88,10 +80,10 @@ def trajectory_id(run_id: str, attempt: int) -> str:
     return f"{run_id}-a{attempt:03d}"
 
 
-def result_to_report(result: Result) -> FollowReport:
+def result_to_report(result: Result) -> FollowOutcome:
     """Map an executor result to the loop's outcome; rejections and faults raise."""
     if result.outcome == "reached":
-        return FollowReport(True, None, result.distance_m)
+        return FollowOutcome(True, None, result.distance_m)
     if result.outcome == "contact":
         c = result.contact
         assert c is not None  # the protocol guarantees it for outcome "contact"
@@ -100,7 +92,7 @@ def result_to_report(result: Result) -> FollowReport:
             wrench=np.array(c.wrench),
             joint_positions=np.array(c.joint_positions),
         )
-        return FollowReport(False, contact, result.distance_m)
+        return FollowOutcome(False, contact, result.distance_m)
     what = f"executor {result.outcome} attempt {result.attempt}"
     raise ExecutorRefusedError(f"{what}: {result.reason}")
 
@@ -138,6 +130,10 @@ class RemoteFollower:
         self.sender = sender
         self._configured = False
         self._seq = 0
+        self._attempt = 0
+
+    def _say(self, event: str, message: str) -> None:
+        self.notify(event, message, self._attempt)
 
     # -- executor availability -----------------------------------------------------------
 
@@ -148,11 +144,11 @@ class RemoteFollower:
             if not self._configured:
                 self.configure()
             return
-        self.notify("waiting_executor", f"executor {status}; waiting for one to come back")
+        self._say("waiting_executor", f"executor {status}; waiting for one to come back")
         while self.link.executor_status() != "present":
             if self.stop.wait(0.05):
                 raise RunStoppedError("planner stopping while waiting for an executor")
-        self.notify("info", "executor present again")
+        self._say("info", "executor present again")
         self.configure()
 
     def configure(self) -> None:
@@ -203,12 +199,14 @@ class RemoteFollower:
             contact_force_threshold_n=self.threshold_n,
         )
 
-    def follow(self, X: Array, attempt: int) -> FollowReport:
+    def follow(self, X: Array, attempt: int) -> FollowOutcome:
         """Run attempt ``attempt`` along the spline through ``X``; record everything first."""
         tid = trajectory_id(self.run_id, attempt)
+        self._attempt = attempt
+        self._say("attempt_started", f"attempt {attempt}")
         stored = self.store.get_result(tid)
         if stored is not None:
-            self.notify("info", f"attempt {attempt}: result replayed from the run store")
+            self._say("info", f"attempt {attempt}: result replayed from the run store")
             return result_to_report(Result.model_validate(stored))
         traj = self.build_trajectory(X, attempt)
         self.store.record_trajectory(self.run_id, attempt, tid, traj.model_dump(mode="json"))
@@ -231,7 +229,7 @@ class RemoteFollower:
                 continue
             if result.outcome == "fault" and faults < 2:
                 faults += 1
-                self.notify("info", f"executor fault, retrying the attempt: {result.reason}")
+                self._say("info", f"executor fault, retrying the attempt: {result.reason}")
                 self.mark_unconfigured()
                 continue
             return result
@@ -247,16 +245,16 @@ class RemoteFollower:
                 return result
             status = self.link.executor_status()
             if status == "gone":
-                self.notify("waiting_executor", "executor gone during the attempt")
+                self._say("waiting_executor", "executor gone during the attempt")
                 return None
             if status == "silent" and not silent:
                 # A frozen executor may still finish this attempt when it thaws: keep waiting
                 # for its result rather than re-sending into a busy executor.
                 silent = True
-                self.notify("waiting_executor", "executor silent (no heartbeat) during attempt")
+                self._say("waiting_executor", "executor silent (no heartbeat) during attempt")
             elif status == "present" and silent:
                 silent = False
-                self.notify("info", "executor heartbeat back")
+                self._say("info", "executor heartbeat back")
             if time.monotonic() > deadline and not silent:
                 waited = f"{self.result_timeout_s:.0f} s"
                 raise ExecutorRefusedError(f"no result for {tid} within {waited}")

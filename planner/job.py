@@ -1,0 +1,239 @@
+"""One planner job: load the task, run (or resume) the correction loop against the cell's
+executor, persist every step, publish progress, and write the run's summary.
+
+Ordering, so that a planner killed at any instant loses nothing: the trajectory is stored
+before it is sent, the result before the loop sees it (``planner.remote``), and the loop state
+after every step (here). A resumed run starts from the newest stored state; an attempt whose
+result is already stored is replayed, not re-executed.
+"""
+
+from __future__ import annotations
+
+import logging
+import threading
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from planner.contact import Contact
+from planner.dh_ik import DHArm, PathIK
+from planner.errors import PlannerError
+from planner.loop import LoopEvent, LoopState, run_correction_loop
+from planner.params import MethodParams, preset
+from planner.remote import (
+    ExecutorLink,
+    ExecutorRefusedError,
+    RemoteFollower,
+    RunStoppedError,
+    SceneSetup,
+)
+from planner.spline import path_length
+from planner.store import RunStore
+from protocol.messages import JobEvent, JobRequest
+from scenes.task import TaskError, TaskSpec, load_task
+
+log = logging.getLogger(__name__)
+
+Publish = Callable[[JobEvent], None]
+
+
+@dataclass
+class JobContext:
+    """Everything a job needs from the service: its run, store, link and event sink."""
+
+    run_id: str
+    request: JobRequest
+    store: RunStore
+    link: ExecutorLink
+    publish: Publish
+    stop: threading.Event
+
+
+def validate_request(request: JobRequest) -> TaskSpec:
+    """Check a job before accepting it: the task loads and its parameters are valid."""
+    try:
+        task = load_task(request.task)
+    except TaskError as exc:
+        raise ValueError(str(exc)) from exc
+    task_params(task)
+    return task
+
+
+def task_params(task: TaskSpec) -> MethodParams:
+    """The task's Table 1 preset with its overrides applied."""
+    try:
+        return preset(task.params, **dict(task.param_overrides))
+    except (PlannerError, TypeError) as exc:
+        raise ValueError(f"task {task.name}: bad parameters: {exc}") from exc
+
+
+def summarise(task: TaskSpec, request: JobRequest, run_id: str, state: LoopState) -> dict[str, Any]:
+    """The run summary printed by `touchpath run --json` (Table 2's columns per run)."""
+    seconds = [float(r.seconds) for r in state.history if r.seconds is not None]
+    X_taught = np.asarray(task.control_points, dtype=float)
+    return {
+        "task": task.name,
+        "method": request.method,
+        "seed": request.seed,
+        "noise": float(request.noise_sigma or 0.0),
+        "success": state.status == "reached",
+        "status": state.status,
+        "corrections": state.corrections,
+        "attempts": len(state.history),
+        "iteration_seconds": seconds,
+        "total_planning_seconds": float(sum(seconds)),
+        "path_length_m": path_length(state.X),
+        "initial_path_length_m": path_length(X_taught),
+        "n_control_points": int(state.X.shape[0]),
+        "distances_m": [float(r.distance_m) for r in state.history],
+        "run_id": run_id,
+    }
+
+
+class _Progress:
+    """Turns loop events into stored states and published JobEvents."""
+
+    def __init__(self, ctx: JobContext) -> None:
+        self.ctx = ctx
+        self.step = 0
+
+    def event(
+        self, kind: str, *, state: LoopState | None = None, message: str = "", **kw: Any
+    ) -> None:
+        n = len(state.contacts) if state is not None else 0
+        attempt = state.history[-1].attempt if state is not None and state.history else 0
+        ev = JobEvent(
+            run_id=self.ctx.run_id,
+            event=kind,  # type: ignore[arg-type]
+            attempt=kw.pop("attempt", attempt),
+            n_contacts=n,
+            message=message,
+            **kw,
+        )
+        self.ctx.store.append_event(self.ctx.run_id, ev.model_dump(mode="json"))
+        self.ctx.publish(ev)
+
+    def notify(self, kind: str, message: str, attempt: int = 0) -> None:
+        self.event(kind, message=message, attempt=attempt)
+
+    def on_loop(self, ev: LoopEvent) -> None:
+        self.step += 1
+        self.ctx.store.save_state(self.ctx.run_id, self.step, ev.state.to_dict())
+        rec = ev.record
+        if rec is None or ev.kind == "finished":
+            return
+        if ev.kind == "followed":
+            if rec.contact:
+                c: Contact = ev.state.contacts[-1]
+                f = np.linalg.norm(c.force)
+                self.event(
+                    "contact",
+                    state=ev.state,
+                    distance_m=rec.distance_m,
+                    message=f"|f| {f:.2f} N at {np.round(c.position, 3).tolist()}",
+                )
+            elif rec.reached:
+                pass  # the final "reached" event carries the summary
+        elif ev.kind == "corrected":
+            self.event(
+                "corrected",
+                state=ev.state,
+                cost_before=rec.cost_before,
+                cost_after=rec.cost_after,
+                optimisation_s=rec.seconds,
+                message=(f"nfev {rec.nfev}" + (", control point inserted" if rec.inserted else "")),
+            )
+
+
+def run_job(ctx: JobContext) -> dict[str, Any] | None:
+    """Run or resume the job in ``ctx`` to its end; returns the summary (None if stopped)."""
+    progress = _Progress(ctx)
+    request = ctx.request
+    try:
+        task = validate_request(request)
+        params = task_params(task)
+        stored = ctx.store.latest_state(ctx.run_id)
+        state = LoopState.from_dict(stored) if stored is not None else None
+        if state is not None:
+            progress.step = len(ctx.store.states(ctx.run_id))
+            progress.notify(
+                "info", f"resuming at attempt {state.attempt}, {len(state.contacts)} contacts"
+            )
+        else:
+            progress.notify("accepted", f"task {task.name}, method {request.method}")
+        noise = float(request.noise_sigma or 0.0)
+        follower = RemoteFollower(
+            link=ctx.link,
+            store=ctx.store,
+            run_id=ctx.run_id,
+            reference_quat_xyzw=list(task.reference_quat_xyzw),
+            tcp_speed_m_s=task.tcp_speed_m_s,
+            contact_force_threshold_n=task.contact_force_threshold_n,
+            scene=SceneSetup(task.name, request.seed, noise),
+            notify=progress.notify,
+            stop=ctx.stop,
+        )
+        follower.wait_for_executor()
+        ik = _baseline_ik(ctx, task) if request.method == "baseline" else None
+        result = run_correction_loop(
+            np.asarray(task.control_points, dtype=float),
+            params,
+            follower,
+            method=request.method,
+            ik=ik,
+            max_attempts=request.max_attempts,
+            on_event=progress.on_loop,
+            state=state,
+        )
+    except RunStoppedError as exc:
+        ctx.store.set_status(ctx.run_id, "interrupted")
+        log.info("run %s interrupted: %s", ctx.run_id, exc)
+        return None
+    except (ExecutorRefusedError, PlannerError, ValueError) as exc:
+        ctx.store.set_status(ctx.run_id, "error", {"run_id": ctx.run_id, "error": str(exc)})
+        progress.event("error", message=str(exc))
+        return None
+    summary = summarise(task, request, ctx.run_id, result.state)
+    status = "reached" if result.reached else "failed"
+    ctx.store.set_status(ctx.run_id, status, summary)
+    message = (
+        f"collision-free after {summary['corrections']} corrections"
+        if result.reached
+        else f"gave up after {summary['attempts']} attempts ({result.state.status})"
+    )
+    progress.event(
+        "reached" if result.reached else "failed",
+        state=result.state,
+        message=message,
+        summary=summary,
+    )
+    return summary
+
+
+def _baseline_ik(ctx: JobContext, task: TaskSpec) -> Callable[[np.ndarray], np.ndarray]:
+    """IK for the baseline's joint-space cost, from the DH table the executor publishes."""
+    info = ctx.link.info(timeout_s=5.0)
+    if info is None or not info.dh:
+        raise ValueError("the baseline needs the executor's DH table (ExecutorInfo.dh), none given")
+    arm = DHArm(np.asarray(info.dh, dtype=float), np.asarray(task.reference_quat_xyzw))
+    holder: dict[str, PathIK] = {}
+
+    def ik(poses: np.ndarray) -> np.ndarray:
+        # Seeded from the first contact's measured joints: the executor's own configuration
+        # branch, so joint distances to the contacts are meaningful.
+        if "ik" not in holder:
+            seed = _first_contact_joints(ctx)
+            holder["ik"] = PathIK(arm, seed)
+        return holder["ik"](poses)
+
+    return ik
+
+
+def _first_contact_joints(ctx: JobContext) -> np.ndarray:
+    for res in ctx.store.results(ctx.run_id):
+        contact = res.get("contact")
+        if contact:
+            return np.asarray(contact["joint_positions"], dtype=float)
+    raise ValueError("baseline IK needs a contact's joint positions; none recorded yet")
