@@ -1,0 +1,116 @@
+"""``touchpath sim``: the MuJoCo executor served over Zenoh as the cell's executor.
+
+The server is thin: it builds a :class:`~simulator.executor.MujocoExecutor` for the scene and
+hands it to :class:`bridge.node.ExecutorNode`, which owns every Zenoh entity, the worker
+thread, state publishing and the planner-heartbeat watchdog (it calls ``executor.stop()`` when
+the planner goes silent; ``execute`` polls that every 1 ms tick). The simulator is the cell's
+hub: it listens on ``tcp/127.0.0.1:<port>`` unless told otherwise.
+
+Usage::
+
+    touchpath sim --scene part_extraction --seed 3 --noise 0.1 [--realtime] [--cell cell1]
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+
+from protocol.liveliness import SILENCE_TIMEOUT_S
+from protocol.session import (
+    add_session_arguments,
+    config_from_args,
+    install_stop_handlers,
+    open_session,
+)
+
+__all__ = ["add_arguments", "run"]
+
+log = logging.getLogger("touchpath.sim")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Flags of ``touchpath sim``: scene, seed, noise, pacing, homing, watchdog, Zenoh."""
+    parser.add_argument(
+        "--scene",
+        default=None,
+        help="scene name (see scenes/) or a task.json path; omitted: the bare arm over a floor",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="scene perturbation and noise seed")
+    parser.add_argument(
+        "--noise",
+        type=float,
+        default=None,
+        metavar="SIGMA",
+        help="wrench noise standard deviation, N and N m (default: the task's Table 3 level)",
+    )
+    parser.add_argument(
+        "--realtime", action="store_true", help="pace motion to the wall clock (for watching)"
+    )
+    parser.add_argument(
+        "--homing",
+        choices=("reset", "retrace"),
+        default="reset",
+        help="after a contact: reset the simulation to the start, or retrace the path",
+    )
+    parser.add_argument(
+        "--planner-timeout",
+        type=float,
+        default=SILENCE_TIMEOUT_S,
+        metavar="S",
+        help="stop motion when the planner heartbeat is silent this long, s",
+    )
+    parser.add_argument(
+        "--no-require-planner",
+        action="store_true",
+        help="accept trajectories without a planner heartbeat (tests, manual driving)",
+    )
+    parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
+    add_session_arguments(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Serve the simulator until SIGINT/SIGTERM; returns the exit code."""
+    logging.basicConfig(
+        level=logging.DEBUG if args.verbose else logging.INFO,
+        format="%(asctime)s %(name)s %(levelname)s %(message)s",
+    )
+    # Heavy imports here, so `touchpath sim --help` stays quick.
+    from bridge.node import ExecutorNode
+    from simulator.executor import MujocoExecutor
+
+    if args.noise is not None and not args.noise >= 0.0:
+        print(f"touchpath sim: --noise must be >= 0, got {args.noise}", file=sys.stderr)
+        return 2
+    try:
+        executor = MujocoExecutor(
+            args.scene,
+            seed=args.seed,
+            noise_sigma=args.noise,
+            realtime=args.realtime,
+            homing=args.homing,
+        )
+    except (ValueError, OSError) as exc:  # TaskError is a ValueError
+        print(f"touchpath sim: {exc}", file=sys.stderr)
+        return 2
+    config = config_from_args(args, hub=True)
+    stop = install_stop_handlers()
+    with open_session(config) as session:
+        node = ExecutorNode(
+            executor,
+            args.cell,
+            session,
+            planner_timeout_s=args.planner_timeout,
+            require_planner=not args.no_require_planner,
+            sender="mujoco",
+        )
+        log.info(
+            "simulator serving scene %s (seed %d, noise %.3g) on cell %r",
+            args.scene or "(bare arm)",
+            args.seed,
+            executor.noise_sigma,
+            args.cell,
+        )
+        node.serve(stop)
+    return 0

@@ -1,0 +1,114 @@
+"""Integration test of simulator.server: `touchpath sim` answers a trajectory over Zenoh."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import queue
+import signal
+import socket
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from protocol import keys
+from protocol.codec import decode, encode
+from protocol.liveliness import PeerWatcher, Presence
+from protocol.messages import ExecutorInfo, Result, Trajectory
+from protocol.node import query_one, reliable_publisher
+from protocol.session import make_config, open_session
+from scenes.task import load_task
+from simulator.scene_dynamics import spline_poses
+
+REPO = Path(__file__).resolve().parents[2]
+CELL = "simtest"
+
+
+def _free_port() -> int:
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+def _task_trajectory(name: str) -> Trajectory:
+    task = load_task(name)
+    poses = spline_poses(task.control_points, 101)  # (101, 6)
+    steps = np.linalg.norm(np.diff(poses[:, :3], axis=0), axis=1)
+    times = np.concatenate([[0.0], np.cumsum(steps)]) / task.tcp_speed_m_s
+    return Trajectory(
+        trajectory_id="it-1",
+        run_id="it",
+        attempt=1,
+        reference_quat_xyzw=task.reference_quat_xyzw,
+        poses=poses,
+        times=times,
+        control_points=task.control_points,
+        max_tcp_speed_m_s=task.tcp_speed_m_s,
+        contact_force_threshold_n=task.contact_force_threshold_n,
+    )
+
+
+@pytest.mark.integration
+def test_sim_server_answers_a_trajectory_from_another_process():
+    """`touchpath sim` in its own process answers info and returns a contact Result."""
+    port = _free_port()
+    env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONUNBUFFERED": "1"}
+    env.pop("ZENOH_CONFIG", None)
+    flags = ["--scene", "part_extraction", "--seed", "2", "--noise", "0.1"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "touchpath.cli", "sim", *flags, "--port", str(port), "--cell", CELL],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        config = make_config(hub=False, port=port)
+        with open_session(config) as session:
+            results: queue.Queue[Result] = queue.Queue()
+            sub = session.declare_subscriber(
+                keys.result(CELL), lambda s: results.put(decode(s.payload.to_bytes(), Result))
+            )
+            planner = Presence(session, CELL, "planner")
+            watcher = PeerWatcher(session, CELL, "executor")
+            try:
+                assert watcher.wait_alive(60.0), "simulator never came alive"
+                info = query_one(session, keys.info(CELL), None, ExecutorInfo, timeout_s=10.0)
+                assert isinstance(info, ExecutorInfo)
+                assert info.dof == 6 and info.scene == "part_extraction"
+                pub = reliable_publisher(session, keys.trajectory(CELL))
+                traj = _task_trajectory("part_extraction")
+                result = None
+                deadline = time.monotonic() + 60.0
+                # Resending is safe (results are idempotent by id) and covers a first
+                # publication racing the route set-up.
+                while result is None and time.monotonic() < deadline:
+                    pub.put(encode(traj))
+                    with contextlib.suppress(queue.Empty):
+                        result = results.get(timeout=5.0)
+                pub.undeclare()
+            finally:
+                watcher.close()
+                planner.close()
+                sub.undeclare()
+        assert result is not None, "no result from the simulator"
+        assert result.trajectory_id == "it-1"
+        assert result.outcome == "contact", result.reason
+        assert result.contact is not None and result.homing == "reset"
+        assert np.linalg.norm(result.contact.wrench[:3]) > 2.0
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGTERM)
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait(timeout=10)
+        _out, err = proc.communicate(timeout=10)
+    assert proc.returncode in (0, -signal.SIGTERM), err[-2000:]
