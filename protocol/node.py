@@ -155,16 +155,21 @@ def stream_publisher(session: zenoh.Session, key: str) -> zenoh.Publisher:
 
 
 class Outbox:
-    """A publisher on one key that stamps (sender, seq) and encodes each message."""
+    """A publisher on one key that stamps (sender, seq) and encodes each message.
+
+    Thread-safe; the lock also keeps seq numbers in the order messages leave.
+    """
 
     def __init__(self, publisher: zenoh.Publisher, sequencer: Sequencer) -> None:
         self.publisher = publisher
         self.sequencer = sequencer
+        self._lock = threading.Lock()
 
     def put(self, msg: Message) -> Message:
         """Stamp, encode and publish ``msg``; returns the stamped message that was sent."""
-        stamped = self.sequencer.stamp(msg)
-        self.publisher.put(encode(stamped))
+        with self._lock:
+            stamped = self.sequencer.stamp(msg)
+            self.publisher.put(encode(stamped))
         return stamped
 
     def close(self) -> None:
@@ -191,19 +196,23 @@ def query_one(
 ) -> Message:
     """Send a query (payload ``request`` or none) and return the first valid reply.
 
-    Raises TimeoutError if no valid reply arrives within ``timeout_s``; reply errors and
-    malformed replies are logged and skipped.
+    Raises TimeoutError if no reply arrives within ``timeout_s``, ProtocolError carrying the
+    replier's reason if only error or malformed replies arrive.
     """
     payload = encode(request) if request is not None else None
     replies = session.get(key, payload=payload, timeout=timeout_s)
+    errors: list[str] = []
     for rep in replies:
         if rep.ok is None:
             err = rep.err
-            reason = err.payload.to_bytes().decode(errors="replace") if err else "?"
-            log.warning("query %s: error reply: %s", key, reason)
+            errors.append(err.payload.to_bytes().decode(errors="replace") if err else "?")
+            log.warning("query %s: error reply: %s", key, errors[-1])
             continue
         try:
             return decode(rep.ok.payload.to_bytes(), expected)
         except ProtocolError as exc:
+            errors.append(f"malformed reply: {exc}")
             log.warning("query %s: malformed reply: %s", key, exc)
-    raise TimeoutError(f"no valid reply on {key} within {timeout_s} s")
+    if errors:
+        raise ProtocolError(f"{key}: {errors[0]}")
+    raise TimeoutError(f"no reply on {key} within {timeout_s} s")

@@ -1,0 +1,64 @@
+"""Pre-motion checks every executor should run on a trajectory before moving.
+
+Each check returns ``None`` when the trajectory passes or a one-line reason for a
+``rejected`` Result. NaN/Inf, lengths and timing order are already guaranteed by the message
+schema; these are the checks that need the robot's own limits.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from protocol.messages import Trajectory
+
+SPEED_TOLERANCE = 1e-6
+"""Relative slack on speed checks, so a path timed exactly at the limit passes."""
+
+
+def segment_speeds(traj: Trajectory) -> np.ndarray:
+    """(M-1,) TCP speed of each segment between consecutive samples, m/s."""
+    p = np.asarray(traj.poses)[:, :3]  # (M, 3)
+    t = np.asarray(traj.times)  # (M,)
+    return np.asarray(np.linalg.norm(np.diff(p, axis=0), axis=1) / np.diff(t))
+
+
+def check_speed(traj: Trajectory, robot_limit_m_s: float) -> str | None:
+    """Refuse a path faster than its own limit or the robot's (position part only)."""
+    limit = min(traj.max_tcp_speed_m_s, robot_limit_m_s)
+    speeds = segment_speeds(traj)
+    worst = int(np.argmax(speeds))
+    if speeds[worst] > limit * (1 + SPEED_TOLERANCE):
+        return (
+            f"segment {worst} moves at {speeds[worst]:.3f} m/s, over the speed limit "
+            f"{limit:.3f} m/s"
+        )
+    return None
+
+
+def check_workspace(
+    traj: Trajectory, lower: np.ndarray | list[float], upper: np.ndarray | list[float]
+) -> str | None:
+    """Refuse a path whose TCP position leaves the box ``[lower, upper]`` (m, base frame)."""
+    p = np.asarray(traj.poses)[:, :3]
+    lo, hi = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
+    outside = np.any((p < lo) | (p > hi), axis=1)
+    if outside.any():
+        i = int(np.argmax(outside))
+        return (
+            f"pose {i} at {p[i].round(4).tolist()} m is outside the workspace "
+            f"{lo.tolist()}..{hi.tolist()} m"
+        )
+    return None
+
+
+def check_rotation(traj: Trajectory, max_angle_rad: float = np.pi) -> str | None:
+    """Refuse relative rotations beyond ``max_angle_rad`` (rotation vectors past pi are
+    ambiguous and usually a planner bug)."""
+    r = np.asarray(traj.poses)[:, 3:]
+    angles = np.linalg.norm(r, axis=1)
+    i = int(np.argmax(angles))
+    if angles[i] > max_angle_rad:
+        return (
+            f"pose {i} rotates {angles[i]:.3f} rad from the reference, over {max_angle_rad:.3f} rad"
+        )
+    return None

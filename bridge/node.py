@@ -1,0 +1,364 @@
+"""ExecutorNode: serves any :class:`~bridge.executor.Executor` over the touchpath protocol.
+
+Threads, and why:
+
+* Zenoh callbacks only decode and enqueue into an :class:`~protocol.node.Inbox`.
+* The *node thread* takes events: answers ``info``/``command`` queries, dedups trajectories by
+  id, refuses work while busy, runs the planner-heartbeat watchdog.
+* The *worker thread* runs ``execute``/``home``, which block for the length of a motion.
+* The *state thread* publishes ``ExecutorState`` at ``state_period_s`` (latest-only).
+* :class:`~protocol.liveliness.Presence` keeps the token ``alive/executor`` and the heartbeat.
+
+Results are published only once the executor is still again (after homing), so the planner
+may send the next trajectory as soon as it has the result.
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import threading
+import time
+from collections import OrderedDict
+from dataclasses import dataclass, field
+
+import zenoh
+
+from bridge.executor import Executor
+from protocol import keys
+from protocol.codec import encode
+from protocol.liveliness import SILENCE_TIMEOUT_S, PeerWatcher, Presence
+from protocol.messages import Command, CommandReply, Message, Result, Trajectory
+from protocol.node import Event, Inbox, Outbox, Sequencer, reliable_publisher, stream_publisher
+
+log = logging.getLogger(__name__)
+
+ROLE = "executor"
+PLANNER_ROLE = "planner"
+REASON_BUSY = "busy"
+REASON_HEARTBEAT = "planner heartbeat lost"
+REASON_NO_PLANNER = "no planner heartbeat"
+REASON_STOPPED = "stopped by command"
+REASON_SHUTDOWN = "executor shutting down"
+
+
+@dataclass
+class _Job:
+    """Work for the worker thread: a trajectory to run or a home command to answer."""
+
+    traj: Trajectory | None = None
+    command: Command | None = None
+    query: zenoh.Query | None = None
+    stop_reason: str | None = None
+    done: threading.Event = field(default_factory=threading.Event)
+
+
+class ExecutorNode:
+    """Serve ``executor`` on ``touchpath/<cell>/executor/*`` over an open ``session``.
+
+    ``planner_timeout_s``: watchdog, the longest planner-heartbeat silence tolerated while
+    executing, s. ``require_planner``: refuse trajectories when no planner heartbeat is fresh
+    (True for hardware; tests of the node alone may turn it off). ``result_cache``: how many
+    past results are kept for idempotent re-publication.
+    """
+
+    def __init__(
+        self,
+        executor: Executor,
+        cell: str,
+        session: zenoh.Session,
+        *,
+        planner_timeout_s: float = SILENCE_TIMEOUT_S,
+        state_period_s: float = 0.02,
+        require_planner: bool = True,
+        result_cache: int = 256,
+        sender: str = ROLE,
+    ) -> None:
+        self.executor = executor
+        self.cell = keys.validate_name(cell)
+        self.session = session
+        self.planner_timeout_s = planner_timeout_s
+        self.state_period_s = state_period_s
+        self.require_planner = require_planner
+        self._cache_size = result_cache
+        self._results: OrderedDict[str, Result] = OrderedDict()
+        self._sequencer = Sequencer(sender)
+        self._inbox = Inbox()
+        self._jobs: queue.Queue[_Job | None] = queue.Queue()
+        self._current: _Job | None = None
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._threads: list[threading.Thread] = []
+        self._entities: list[object] = []
+        self._started = False
+        self.published: list[Result] = []
+        """Every Result this node published, in order (for tests and logs)."""
+
+    # --- lifecycle ---
+
+    def start(self) -> ExecutorNode:
+        """Declare publishers, subscribers, queryables and presence; start the threads."""
+        if self._started:
+            return self
+        self._started = True
+        s, cell = self.session, self.cell
+        self._result_out = Outbox(reliable_publisher(s, keys.result(cell)), self._sequencer)
+        self._state_pub = stream_publisher(s, keys.state(cell))
+        self._watcher = PeerWatcher(s, cell, PLANNER_ROLE, timeout_s=self.planner_timeout_s)
+        self._entities = [
+            s.declare_subscriber(
+                keys.trajectory(cell), self._inbox.subscriber("trajectory", Trajectory)
+            ),
+            s.declare_queryable(keys.info(cell), self._inbox.queryable("info")),
+            s.declare_queryable(keys.command(cell), self._inbox.queryable("command", Command)),
+        ]
+        for name, target in (
+            ("node", self._node_loop),
+            ("worker", self._worker_loop),
+            ("state", self._state_loop),
+        ):
+            thread = threading.Thread(target=target, name=f"executor-{name}", daemon=True)
+            thread.start()
+            self._threads.append(thread)
+        # Presence last: a peer that sees the token can rely on every key being served.
+        self._presence = Presence(s, cell, ROLE)
+        log.info("executor node serving cell %r", cell)
+        return self
+
+    def serve(self, stop: threading.Event) -> None:
+        """Start, block until ``stop`` is set (e.g. by a signal handler), then close."""
+        self.start()
+        try:
+            while not stop.wait(0.1):
+                pass
+        finally:
+            self.close()
+
+    def close(self) -> None:
+        """Stop motion, withdraw presence, undeclare everything, join the threads."""
+        if not self._started or self._stop.is_set():
+            return
+        with self._lock:
+            if self._current is not None:
+                self._current.stop_reason = REASON_SHUTDOWN
+        self.executor.stop()
+        self._presence.close()
+        self._stop.set()
+        self._jobs.put(None)
+        for thread in self._threads:
+            thread.join(timeout=5.0)
+        for entity in self._entities:
+            entity.undeclare()  # type: ignore[attr-defined]
+        self._watcher.close()
+        self._state_pub.undeclare()
+        self._result_out.close()
+
+    def __enter__(self) -> ExecutorNode:
+        return self.start()
+
+    def __exit__(self, *_exc: object) -> None:
+        self.close()
+
+    @property
+    def planner(self) -> PeerWatcher:
+        """The watcher of the planner's token and heartbeat (after :meth:`start`)."""
+        return self._watcher
+
+    @property
+    def busy(self) -> bool:
+        """A trajectory or home command is running on the worker."""
+        with self._lock:
+            return self._current is not None
+
+    # --- node thread ---
+
+    def _node_loop(self) -> None:
+        while not self._stop.is_set():
+            event = self._inbox.get(timeout=0.01)
+            try:
+                if event is not None:
+                    self._handle(event)
+                self._watchdog()
+            except Exception:  # keep serving whatever one message did
+                log.exception("executor node: error handling %s", event.source if event else "tick")
+
+    def _handle(self, event: Event) -> None:
+        if event.source == "trajectory" and isinstance(event.msg, Trajectory):
+            self._on_trajectory(event.msg)
+        elif event.source == "info" and event.query is not None:
+            self._reply(event.query, self.executor.info())
+        elif event.source == "command" and event.query is not None:
+            if isinstance(event.msg, Command):
+                self._on_command(event.msg, event.query)
+            else:
+                event.query.reply_err(b"command query needs a Command payload")
+                event.query.drop()
+
+    def _on_trajectory(self, traj: Trajectory) -> None:
+        tid = traj.trajectory_id
+        with self._lock:
+            cached = self._results.get(tid)
+        if cached is not None:
+            log.info("trajectory %s already done: re-publishing its result", tid)
+            self._publish(cached)
+            return
+        with self._lock:
+            current = self._current
+            if current is None and self.require_planner and not self._watcher.beating:
+                reason: str | None = REASON_NO_PLANNER
+            elif current is not None:
+                reason = (
+                    None
+                    if current.traj is not None and current.traj.trajectory_id == tid
+                    else REASON_BUSY
+                )
+                if reason is None:
+                    log.info("trajectory %s is running: ignoring the resend", tid)
+                    return
+            else:
+                reason = None
+                self._current = _Job(traj=traj)
+                self._jobs.put(self._current)
+        if reason is not None:
+            # Not cached: the same id may be resent once the executor is free / planner back.
+            log.warning("rejecting trajectory %s: %s", tid, reason)
+            self._publish(self._reject(traj, reason))
+
+    def _on_command(self, cmd: Command, query: zenoh.Query) -> None:
+        if cmd.action == "stop":
+            with self._lock:
+                if self._current is not None:
+                    self._current.stop_reason = REASON_STOPPED
+            self.executor.stop()
+            self._reply(query, CommandReply(command_id=cmd.command_id, ok=True))
+            return
+        with self._lock:
+            busy = self._current is not None
+            if not busy:
+                self._current = _Job(command=cmd, query=query)
+                self._jobs.put(self._current)
+        if busy:
+            self._reply(
+                query, CommandReply(command_id=cmd.command_id, ok=False, reason=REASON_BUSY)
+            )
+
+    def _watchdog(self) -> None:
+        with self._lock:
+            job = self._current
+        if job is None or job.traj is None or job.stop_reason is not None:
+            return
+        if not self._watcher.beating:
+            log.error("planner heartbeat silent > %.2f s: stopping the arm", self.planner_timeout_s)
+            job.stop_reason = REASON_HEARTBEAT
+            self.executor.stop()
+
+    # --- worker thread ---
+
+    def _worker_loop(self) -> None:
+        while True:
+            job = self._jobs.get()
+            if job is None:
+                return
+            try:
+                if job.traj is not None:
+                    self._run_trajectory(job, job.traj)
+                elif job.command is not None and job.query is not None:
+                    self._run_command(job.command, job.query)
+            except Exception:
+                log.exception("executor worker failed")
+                if job.traj is not None:
+                    self._finish(job, self._fault(job.traj, "executor error (see executor log)"))
+            finally:
+                with self._lock:
+                    self._current = None
+                job.done.set()
+
+    def _run_trajectory(self, job: _Job, traj: Trajectory) -> None:
+        result = self.executor.execute(
+            traj, lambda: job.stop_reason is not None or self._stop.is_set()
+        )
+        if job.stop_reason is not None and result.outcome != "rejected":
+            # Whatever the backend said, a stop we caused is a fault with our reason.
+            result = result.model_copy(
+                update={"outcome": "fault", "reason": job.stop_reason, "contact": None}
+            )
+        if (result.trajectory_id, result.run_id, result.attempt) != (
+            traj.trajectory_id,
+            traj.run_id,
+            traj.attempt,
+        ):
+            log.error("executor returned a result for another trajectory; fixing ids")
+            result = result.model_copy(
+                update={
+                    "trajectory_id": traj.trajectory_id,
+                    "run_id": traj.run_id,
+                    "attempt": traj.attempt,
+                }
+            )
+        self._finish(job, result)
+
+    def _finish(self, job: _Job, result: Result) -> None:
+        # Cache before publishing: a resend racing with this result then finds the cache
+        # (the job still counts as current until the worker clears it).
+        with self._lock:
+            self._results[result.trajectory_id] = result
+            while len(self._results) > self._cache_size:
+                self._results.popitem(last=False)
+        self._publish(result)
+
+    def _run_command(self, cmd: Command, query: zenoh.Query) -> None:
+        if cmd.action == "home":
+            self.executor.home()
+            reply = CommandReply(command_id=cmd.command_id, ok=True)
+        else:
+            reply = self.executor.configure(cmd)
+        self._reply(query, reply)
+
+    # --- state thread ---
+
+    def _state_loop(self) -> None:
+        next_t = time.monotonic()
+        while not self._stop.is_set():
+            try:
+                self._state_pub.put(encode(self._sequencer.stamp(self.executor.state())))
+            except Exception:
+                log.exception("state publish failed")
+            next_t += self.state_period_s
+            self._stop.wait(max(0.0, next_t - time.monotonic()))
+
+    # --- helpers ---
+
+    def _publish(self, result: Result) -> Result:
+        stamped = self._result_out.put(result)
+        assert isinstance(stamped, Result)
+        self.published.append(stamped)
+        return stamped
+
+    def _reply(self, query: zenoh.Query, msg: Message) -> None:
+        try:
+            query.reply(query.key_expr, encode(self._sequencer.stamp(msg)))
+        finally:
+            query.drop()
+
+    def _joints(self) -> list[float]:
+        return list(self.executor.state().joint_positions)
+
+    def _reject(self, traj: Trajectory, reason: str) -> Result:
+        return self._ended(traj, "rejected", reason)
+
+    def _fault(self, traj: Trajectory, reason: str) -> Result:
+        return self._ended(traj, "fault", reason)
+
+    def _ended(self, traj: Trajectory, outcome: str, reason: str) -> Result:
+        return Result.model_validate(
+            {
+                "trajectory_id": traj.trajectory_id,
+                "run_id": traj.run_id,
+                "attempt": traj.attempt,
+                "outcome": outcome,
+                "reason": reason,
+                "distance_m": 0.0,
+                "final_joint_positions": self._joints(),
+                "homing": "none",
+            }
+        )

@@ -1,0 +1,93 @@
+"""Fixtures for bridge tests: free loopback ports and an in-process node + client pair."""
+
+from __future__ import annotations
+
+import os
+import signal
+import socket
+import subprocess
+import sys
+from collections.abc import Callable, Iterator
+from contextlib import ExitStack, suppress
+from pathlib import Path
+
+import pytest
+
+from bridge.client import ExecutorClient
+from bridge.executor import Executor
+from bridge.node import ExecutorNode
+from protocol.session import make_config, open_session
+
+REPO = Path(__file__).resolve().parents[2]
+CELL = "test"
+
+
+def free_port() -> int:
+    """A TCP port on 127.0.0.1 that was free a moment ago (bind to port 0)."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
+
+
+@pytest.fixture
+def port() -> int:
+    """A free loopback port for this test's Zenoh hub."""
+    return free_port()
+
+
+Served = tuple[ExecutorNode, ExecutorClient]
+
+
+@pytest.fixture
+def serve(port: int) -> Iterator[Callable[..., Served]]:
+    """``serve(executor, **node_options)``: an ExecutorNode on a hub session and a connected
+    client announcing the planner role; both closed at the end of the test."""
+    with ExitStack() as stack:
+
+        def start(executor: Executor, heartbeat: bool = True, **options: object) -> Served:
+            node_session = stack.enter_context(open_session(make_config(hub=True, port=port)))
+            client_session = stack.enter_context(open_session(make_config(hub=False, port=port)))
+            node = ExecutorNode(executor, CELL, node_session, **options)  # type: ignore[arg-type]
+            stack.callback(node.close)
+            node.start()
+            client = ExecutorClient(client_session, CELL, heartbeat=heartbeat)
+            stack.callback(client.close)
+            assert client.wait_executor(10.0), "executor never came up"
+            if heartbeat:
+                # The node only moves once it has heard the planner.
+                assert node.planner.wait_alive(10.0)
+            return node, client
+
+        yield start
+
+
+@pytest.fixture
+def spawn() -> Iterator[Callable[..., subprocess.Popen[str]]]:
+    """Start ``python -m <module> args...`` in a new session; kill its group at the end."""
+    procs: list[subprocess.Popen[str]] = []
+
+    def start(*args: str) -> subprocess.Popen[str]:
+        env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONUNBUFFERED": "1"}
+        env.pop("ZENOH_CONFIG", None)
+        proc = subprocess.Popen(
+            [sys.executable, *args],
+            cwd=REPO,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
+        )
+        procs.append(proc)
+        return proc
+
+    try:
+        yield start
+    finally:
+        for proc in procs:
+            if proc.poll() is None:
+                with suppress(ProcessLookupError):
+                    os.killpg(proc.pid, signal.SIGCONT)
+                    os.killpg(proc.pid, signal.SIGKILL)
+            with suppress(subprocess.TimeoutExpired):
+                proc.communicate(timeout=10)

@@ -1,0 +1,129 @@
+"""ExecutorNode serving the kinematic mock over a real Zenoh loopback session."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import pytest
+
+from bridge.client import ExecutorClient
+from bridge.mock import Box, KinematicMockExecutor
+from bridge.node import REASON_BUSY, REASON_HEARTBEAT, REASON_NO_PLANNER, ExecutorNode
+from protocol import ExecutorInfo, encode
+from protocol.examples import straight_trajectory
+
+WALL = Box(lower=(0.45, -0.5, 0.0), upper=(0.6, 0.5, 1.0))
+
+Serve = Callable[..., tuple[ExecutorNode, ExecutorClient]]
+
+
+def test_trajectory_in_result_out_with_matching_id(serve: Serve) -> None:
+    """A trajectory yields exactly one result with the same trajectory, run and attempt."""
+    _node, client = serve(KinematicMockExecutor(boxes=[WALL]))
+    traj = straight_trajectory(trajectory_id="t-contact")
+    result = client.run(traj)
+    assert (result.trajectory_id, result.run_id, result.attempt) == ("t-contact", "run1", 1)
+    assert result.outcome == "contact"
+    assert result.sender == "executor"
+
+
+def test_duplicate_trajectory_id_republishes_cached_result_without_moving(serve: Serve) -> None:
+    """Resending a finished trajectory id gives the same result and no new motion."""
+    mock = KinematicMockExecutor()
+    _node, client = serve(mock)
+    traj = straight_trajectory(trajectory_id="t-dup")
+    first = client.run(traj)
+    second = client.run(traj)
+    assert mock.executions == 1
+    body = {"msg_id", "seq", "stamp_ns"}
+    assert first.model_dump(exclude=body) == second.model_dump(exclude=body)
+    assert second.seq > first.seq
+
+
+def test_trajectory_while_busy_is_rejected_with_reason_busy(serve: Serve) -> None:
+    """A second trajectory during an execution is rejected 'busy'; the first completes."""
+    mock = KinematicMockExecutor(time_scale=1.0)
+    _node, client = serve(mock)
+    slow = straight_trajectory(trajectory_id="t-slow", speed_m_s=0.1)  # 1 s
+    client.send(slow)
+    client.wait_state(lambda s: s.mode == "executing", 5.0)
+    other = client.run(straight_trajectory(trajectory_id="t-other"), timeout_s=5.0)
+    assert other.outcome == "rejected" and other.reason == REASON_BUSY
+    assert client.wait_result("t-slow", 5.0).outcome == "reached"
+    # Busy rejections are not cached: once idle the same id runs.
+    assert client.run(straight_trajectory(trajectory_id="t-other")).outcome == "reached"
+
+
+def test_watchdog_faults_when_planner_heartbeat_stops(serve: Serve) -> None:
+    """Planner heartbeat silent during execution -> stop, outcome fault with the reason."""
+    mock = KinematicMockExecutor(time_scale=1.0)
+    node, client = serve(mock, planner_timeout_s=0.3)
+    traj = straight_trajectory(trajectory_id="t-watchdog", speed_m_s=0.05)  # 2 s
+    client.send(traj)
+    client.wait_state(lambda s: s.mode == "executing", 5.0)
+    assert client.presence is not None
+    client.presence.close()
+    result = client.wait_result("t-watchdog", 3.0)
+    assert result.outcome == "fault" and result.reason == REASON_HEARTBEAT
+    assert result.distance_m < 0.09  # stopped well before the 0.1 m goal
+    assert mock.state().mode == "stopped"
+    assert node.published[-1].trajectory_id == "t-watchdog"
+
+
+def test_no_planner_heartbeat_means_no_motion(serve: Serve) -> None:
+    """Without any planner heartbeat the node rejects trajectories and nothing moves."""
+    mock = KinematicMockExecutor()
+    _node, client = serve(mock, heartbeat=False)
+    result = client.run(straight_trajectory(trajectory_id="t-orphan"))
+    assert result.outcome == "rejected" and result.reason == REASON_NO_PLANNER
+    assert mock.executions == 0
+
+
+@pytest.mark.parametrize(
+    "payload",
+    [
+        b"",
+        b"\xff\x00garbage",
+        encode(ExecutorInfo(robot="x", dof=1, joint_limits=[[0, 1]], max_tcp_speed_m_s=1.0)),
+    ],
+)
+def test_malformed_trajectory_payload_is_ignored_and_node_keeps_serving(
+    serve: Serve, payload: bytes
+) -> None:
+    """Junk or a wrong message kind on the trajectory key is dropped; service continues."""
+    mock = KinematicMockExecutor()
+    node, client = serve(mock)
+    client.send_raw(payload)
+    result = client.run(straight_trajectory(trajectory_id="t-after-junk"))
+    assert result.outcome == "reached"
+    assert mock.executions == 1
+    assert [r.trajectory_id for r in node.published] == ["t-after-junk"]
+
+
+def test_info_and_commands_are_answered(serve: Serve) -> None:
+    """info answers the executor's description; reset_scene, home and stop reply ok."""
+    _node, client = serve(KinematicMockExecutor(scene="box"))
+    info = client.info()
+    assert info.robot == "kinematic-mock" and info.dof == 6 and info.scene == "box"
+    reply = client.command("reset_scene", command_id="c-1", scene="wall", seed=4)
+    assert reply.ok and reply.command_id == "c-1"
+    assert client.info().scene == "wall"
+    assert client.command("home").ok
+    assert client.command("stop").ok
+
+
+def test_stop_command_ends_execution_with_fault(serve: Serve) -> None:
+    """A stop command during motion ends it with outcome fault, reason naming the stop."""
+    _node, client = serve(KinematicMockExecutor(time_scale=1.0))
+    client.send(straight_trajectory(trajectory_id="t-stop", speed_m_s=0.05))
+    client.wait_state(lambda s: s.mode == "executing", 5.0)
+    assert client.command("stop").ok
+    result = client.wait_result("t-stop", 3.0)
+    assert result.outcome == "fault" and "stop" in result.reason
+
+
+def test_state_streams_at_about_50_hz(serve: Serve) -> None:
+    """The node publishes ExecutorState continuously (tens per second)."""
+    _node, client = serve(KinematicMockExecutor())
+    first = client.latest_state().seq
+    client.wait_state(lambda s: s.seq >= first + 10, 2.0)

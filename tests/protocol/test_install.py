@@ -1,0 +1,62 @@
+"""The protocol installs alone: a fresh venv with the base package has no MuJoCo or SciPy."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+
+CHECK = """
+import importlib.util, sys
+import protocol, protocol.session, protocol.liveliness, bridge, bridge.node, bridge.mock
+from protocol.examples import example_messages
+for m in example_messages().values():
+    assert protocol.decode(protocol.encode(m)) == m
+for name in ("mujoco", "scipy"):
+    try:
+        __import__(name)
+    except ImportError:
+        continue
+    sys.exit(f"{name} is importable in a protocol-only install")
+print("ok")
+"""
+
+
+def _uv() -> str:
+    found = shutil.which("uv") or str(Path.home() / ".local/bin/uv")
+    if not Path(found).exists() and shutil.which(found) is None:
+        pytest.skip("uv not found")
+    return found
+
+
+@pytest.mark.slow
+def test_base_install_imports_protocol_without_mujoco_or_scipy(tmp_path: Path) -> None:
+    """`uv pip install <repo>` (no extras) into a fresh venv: protocol and bridge import,
+    mujoco and scipy do not."""
+    uv = _uv()
+    venv = tmp_path / "venv"
+    env = {**os.environ, "UV_PYTHON_DOWNLOADS": "never", "VIRTUAL_ENV": str(venv)}
+    env.pop("PYTHONPATH", None)
+    subprocess.run([uv, "venv", "--python", "3.11", str(venv)], check=True, env=env, timeout=120)
+    subprocess.run(
+        [uv, "pip", "install", "--python", str(venv / "bin/python"), str(REPO)],
+        check=True,
+        env=env,
+        timeout=600,
+    )
+    # Run from tmp_path so the checkout itself is not on sys.path.
+    out = subprocess.run(
+        [str(venv / "bin/python"), "-c", CHECK],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode == 0, out.stderr + out.stdout
+    assert out.stdout.strip() == "ok"

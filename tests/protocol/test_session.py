@@ -1,0 +1,126 @@
+"""Session config defaults, config files, CLI flags and a loopback exchange."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import threading
+from pathlib import Path
+
+import pytest
+
+from protocol import Heartbeat, decode, encode
+from protocol.session import (
+    add_session_arguments,
+    config_from_args,
+    endpoint,
+    install_stop_handlers,
+    make_config,
+    open_session,
+)
+
+
+def _get(config: object, key: str) -> object:
+    return json.loads(config.get_json(key))  # type: ignore[attr-defined]
+
+
+def test_hub_listens_on_loopback_and_connects_nowhere() -> None:
+    """A hub's default config: peer mode, listen tcp/127.0.0.1:<port>, multicast off."""
+    config = make_config(hub=True, port=17001)
+    assert _get(config, "mode") == "peer"
+    assert _get(config, "listen/endpoints") == ["tcp/127.0.0.1:17001"]
+    assert _get(config, "connect/endpoints") == []
+    assert _get(config, "scouting/multicast/enabled") is False
+
+
+def test_non_hub_connects_to_hub_and_listens_on_ephemeral_loopback_port() -> None:
+    """Other nodes connect to the hub and listen on 127.0.0.1:0 so gossip can mesh them."""
+    config = make_config(hub=False, port=17002)
+    assert _get(config, "connect/endpoints") == ["tcp/127.0.0.1:17002"]
+    assert _get(config, "listen/endpoints") == ["tcp/127.0.0.1:0"]
+
+
+def test_default_port_comes_from_environment(monkeypatch: pytest.MonkeyPatch) -> None:
+    """TOUCHPATH_ZENOH_PORT replaces 7447 in the default endpoint."""
+    monkeypatch.delenv("TOUCHPATH_ZENOH_PORT", raising=False)
+    assert endpoint() == "tcp/127.0.0.1:7447"
+    monkeypatch.setenv("TOUCHPATH_ZENOH_PORT", "17003")
+    assert endpoint() == "tcp/127.0.0.1:17003"
+
+
+def test_config_file_and_env_variable_replace_defaults(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A JSON5 file (argument or $ZENOH_CONFIG) is used as is; explicit lists override it."""
+    path = tmp_path / "zenoh.json5"
+    path.write_text(
+        '{ mode: "peer", // a comment, JSON5\n'
+        ' connect: { endpoints: ["tcp/127.0.0.1:17004"] },'
+        ' scouting: { multicast: { enabled: false } } }'
+    )
+    config = make_config(hub=False, config_file=path)
+    assert _get(config, "connect/endpoints") == ["tcp/127.0.0.1:17004"]
+    monkeypatch.setenv("ZENOH_CONFIG", str(path))
+    config = make_config(hub=True, listen=["tcp/127.0.0.1:17005"])
+    assert _get(config, "connect/endpoints") == ["tcp/127.0.0.1:17004"]
+    assert _get(config, "listen/endpoints") == ["tcp/127.0.0.1:17005"]
+
+
+def test_cli_flags_build_the_config() -> None:
+    """--cell/--connect/--listen/--port/--zenoh-config parse and produce the config."""
+    parser = argparse.ArgumentParser()
+    add_session_arguments(parser)
+    args = parser.parse_args(["--cell", "c2", "--connect", "tcp/127.0.0.1:17006"])
+    assert args.cell == "c2"
+    config = config_from_args(args, hub=False)
+    assert _get(config, "connect/endpoints") == ["tcp/127.0.0.1:17006"]
+    args = parser.parse_args(["--port", "17007"])
+    assert _get(config_from_args(args, hub=True), "listen/endpoints") == ["tcp/127.0.0.1:17007"]
+
+
+def test_cli_refuses_invalid_cell() -> None:
+    """A cell name with a wildcard is refused before any session opens."""
+    parser = argparse.ArgumentParser()
+    add_session_arguments(parser)
+    with pytest.raises(Exception, match="cell"):
+        config_from_args(parser.parse_args(["--cell", "a*"]), hub=True)
+
+
+def test_two_sessions_exchange_a_message_on_loopback(port: int) -> None:
+    """A hub and a peer on 127.0.0.1:<port> deliver a put to a subscriber."""
+    got = threading.Event()
+    seen: list[Heartbeat] = []
+
+    def on_sample(sample: object) -> None:
+        seen.append(decode(sample.payload.to_bytes(), Heartbeat))  # type: ignore[attr-defined]
+        got.set()
+
+    with (
+        open_session(make_config(hub=True, port=port)) as hub,
+        open_session(make_config(hub=False, port=port)) as peer,
+    ):
+        sub = hub.declare_subscriber("touchpath/test/x", on_sample)
+        pub = peer.declare_publisher("touchpath/test/x")
+        matched = threading.Event()
+        listener = pub.declare_matching_listener(lambda s: matched.set() if s.matching else None)
+        assert matched.wait(10)
+        pub.put(encode(Heartbeat(role="r", period_s=0.1)))
+        assert got.wait(5)
+        listener.undeclare()
+        pub.undeclare()
+        sub.undeclare()
+    assert seen[0].role == "r"
+
+
+def test_stop_handlers_turn_sigterm_into_an_event() -> None:
+    """After install_stop_handlers, SIGTERM sets the event instead of killing."""
+    old_int, old_term = signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)
+    try:
+        stop = install_stop_handlers()
+        os.kill(os.getpid(), signal.SIGTERM)
+        assert stop.wait(2)
+    finally:
+        signal.signal(signal.SIGINT, old_int)
+        signal.signal(signal.SIGTERM, old_term)
