@@ -118,3 +118,20 @@ def test_job_with_unknown_task_is_refused_with_the_valid_names(tmp_path: Path) -
 
     with pytest.raises(ValueError, match="valid scene names"):
         validate_request(JobRequest(task="no_such_scene"))
+
+
+def test_report_plots_a_stored_run(tmp_path: Path) -> None:
+    """`touchpath report` writes the path and cost plots of a finished run as PNG images."""
+    import matplotlib.image as mpimg
+
+    from planner.report import write_report
+
+    with RunStore(tmp_path / "s.sqlite3") as store:
+        link = InProcessLink(KinematicMockExecutor(boxes=[_wall()]))
+        assert run_job(_job(tmp_path, store, link, [])) is not None
+        files = write_report(store, "run1", tmp_path / "out", with_snapshot=False)
+    names = {f.name for f in files}
+    assert {"paths.png", "cost.png", "summary.json"} <= names
+    img = mpimg.imread(tmp_path / "out" / "paths.png")
+    assert img.shape[0] > 300 and img.shape[1] > 1000
+    assert img[..., :3].std() > 0.05  # not a blank canvas
