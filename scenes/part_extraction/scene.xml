@@ -19,7 +19,7 @@
     <geom name="floor" type="plane" size="2 2 0.05" material="grid"/>
     <!-- Cabinet origin: the front frame's outer face (x), window centre (y), cubby floor top
          (z). Cubby interior x 0.02..0.38, y -0.25..0.33, z 0..0.16 (cabinet frame). -->
-    <body name="cabinet" pos="0.60 0 0.30">
+    <body name="cabinet" pos="0.60 0 0.15">
       <geom name="cubby_floor" type="box" pos="0.20 0.04 -0.01" size="0.20 0.31 0.01"
             rgba="0.45 0.5 0.58 1"/>
       <geom name="cubby_roof" type="box" pos="0.20 0.04 0.17" size="0.20 0.31 0.01"
@@ -37,7 +37,7 @@
             rgba="0.9 0.55 0.15 1"/>
       <geom name="lintel" type="box" pos="0.01 0 0.14" size="0.01 0.15 0.02"
             rgba="0.9 0.55 0.15 1"/>
-      <geom name="stand" type="box" pos="0.20 0.04 -0.16" size="0.18 0.29 0.14"
+      <geom name="stand" type="box" pos="0.20 0.04 -0.085" size="0.18 0.29 0.065"
             rgba="0.35 0.38 0.42 1"/>
     </body>
   </worldbody>
