@@ -1,0 +1,37 @@
+"""Shared test scenes for the kinematic executor: a wall across the path, a slot."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from tests.planner.kinematic_executor import Box, KinematicExecutor, box_points
+
+Array = NDArray[np.float64]
+
+
+def straight_path(xs: list[float], z: float = 0.3) -> Array:
+    """Control points (N, 6) along +x at height z, zero orientation."""
+    X = np.zeros((len(xs), 6))
+    X[:, 0] = xs
+    X[:, 2] = z
+    return X
+
+
+def wall_scene() -> tuple[Array, KinematicExecutor]:
+    """A 4 cm cube carried along +x into a wall 4 cm higher than the path."""
+    wall = Box((0.28, -0.15, 0.0), (0.32, 0.15, 0.34))
+    return straight_path([0.0, 0.3, 0.6]), KinematicExecutor([wall], box_points([0.04, 0.04, 0.04]))
+
+
+def slot_scene(ik: object = None) -> tuple[Array, KinematicExecutor]:
+    """A 0.04 x 0.4 x 0.08 m bar (the paper's part-extraction object, long along y)
+    carried along +x through a 0.28 m gap between two staggered, floor-to-ceiling walls:
+    it only passes after turning about z by more than about 55 degrees."""
+    gap = 0.14
+    walls = [
+        Box((0.28, -1.0, -1.0), (0.32, -gap, 1.5)),
+        Box((0.34, gap, -1.0), (0.38, 1.0, 1.5)),
+    ]
+    ex = KinematicExecutor(walls, box_points([0.04, 0.4, 0.08], 0.02), ik=ik)  # type: ignore[arg-type]
+    return straight_path([0.0, 0.35, 0.8]), ex
