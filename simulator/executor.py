@@ -22,6 +22,7 @@ Behaviour (docs/conventions.md, "Executor behaviour every backend shares"):
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable
 from typing import Any, Literal, NamedTuple
 
@@ -154,6 +155,9 @@ class MujocoExecutor(Executor):
         self._stop = threading.Event()
         self._busy = False
         self._R_ref = np.eye(3)
+        self.last_timing: dict[str, float] = {}
+        """Wall times of the last accepted trajectory: ``plan_s`` (checks + IK), ``follow_s``
+        (the 1 kHz loop), ``homing_s``, and ``ticks`` (physics steps of the path)."""
         self._load(scene, seed, noise_sigma)
 
     # --- scene --------------------------------------------------------------------------
@@ -297,6 +301,7 @@ class MujocoExecutor(Executor):
         if why:
             return _reject(traj, why, q_now)
         R_ref = quat_xyzw_to_matrix(quat)
+        t_plan = time.perf_counter()
         plan, why = plan_joints(self.ik, poses, times, R_ref, q_now)
         if plan is None:
             return _reject(traj, why, q_now)
@@ -309,6 +314,7 @@ class MujocoExecutor(Executor):
         self.start_q = plan.q[0].copy()
         self._reset_to(self.start_q)
         _, q_ref, qd_ref = tick_references(plan, self.sim.dt)
+        t_follow = time.perf_counter()
         T = len(q_ref)
         M = len(times)
         tid = traj.trajectory_id
@@ -329,6 +335,13 @@ class MujocoExecutor(Executor):
             realtime=self.realtime,
             on_tick=on_tick,
         )
+        t_end = time.perf_counter()
+        self.last_timing = {
+            "plan_s": t_follow - t_plan,
+            "follow_s": t_end - t_follow,
+            "homing_s": 0.0,
+            "ticks": float(out.tick + 1),
+        }
         base: dict[str, Any] = {
             "sender": "mujoco",
             "trajectory_id": tid,
@@ -364,6 +377,7 @@ class MujocoExecutor(Executor):
         )
         self._snap("homing", tid, out.time_s / times[-1], out.wrench)
         homing = self._return_to_start(q_ref, qd_ref, out.tick, stop_now)
+        self.last_timing["homing_s"] = time.perf_counter() - t_end
         self._snap("idle", tid, out.time_s / times[-1], np.zeros(6))
         return Result(
             outcome="contact",

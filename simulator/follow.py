@@ -17,6 +17,7 @@ import time
 from collections.abc import Callable
 from typing import NamedTuple
 
+import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -183,34 +184,52 @@ def follow(
     snapshots). ``realtime`` paces the loop to the wall clock.
     """
     data, sensor, dt = sim.data, sim.sensor, sim.dt
-    adr = sim.arm.qpos_adr
-    site = sim.arm.tcp_site
+    model, dynamics = sim.model, sim.dynamics
+    adr, dofs, site = sim.arm.qpos_adr, sim.arm.dof_adr, sim.arm.tcp_site
     thr2 = threshold_n * threshold_n
-    T = len(q_ref)
+    noisy = sensor.noise_sigma > 0.0
+    ref = np.ascontiguousarray(np.hstack([q_ref, qd_ref]))  # (T, 12): the servo's ctrl rows
+    nref = ref.shape[1]
+    ctrl = data.ctrl
+    step = mujoco.mj_step
+    T = len(ref)
     distance = 0.0
     last_pos = data.site_xpos[site].copy()
     wall0 = time.perf_counter()
     wrench = np.zeros(6)
-    q_before = sim.joints()
+    # The loop is the simulator's hot path (one pass per 1 ms tick): MuJoCo is called
+    # directly and the noise-only case is checked on precomputed force norms.
     for k in range(T):
         if should_stop():
             pos, rot = sim.tcp()
             return FollowOutcome("stopped", k, k * dt, sim.joints(), pos, rot, wrench, distance)
-        q_before = data.qpos[adr]  # fancy index: a copy, the joints the wrench will belong to
-        sim.step(q_ref[k], qd_ref[k])
-        wrench = sensor.true_wrench(data) if data.ncon else np.zeros(6)
-        if sensor.noise_sigma:
-            wrench = wrench + sensor.noise()
-        if wrench[0] * wrench[0] + wrench[1] * wrench[1] + wrench[2] * wrench[2] > thr2:
-            # Kinematics in data are of this step's start, like the contact forces.
+        ctrl[:nref] = ref[k]
+        if dynamics is not None:
+            dynamics.step(model, data)
+        step(model, data)
+        if data.ncon:
+            wrench = sensor.true_wrench(data)
+            if noisy:
+                wrench = wrench + sensor.next_noise()[0]
+            f2 = float(wrench[0] ** 2 + wrench[1] ** 2 + wrench[2] ** 2)
+        elif noisy:
+            row, f2 = sensor.next_noise()
+            wrench = row
+        else:
+            f2 = 0.0
+        if f2 > thr2:
+            # Kinematics and contact forces in data are of this step's start; so are these
+            # joints (the integrator set qpos = q_start + dt * qvel).
             pos, rot = sim.tcp()
+            q_at = data.qpos[adr] - dt * data.qvel[dofs]
             distance += float(np.linalg.norm(pos - last_pos))
-            return FollowOutcome("contact", k, k * dt, q_before, pos, rot, wrench, distance)
+            return FollowOutcome("contact", k, k * dt, q_at, pos, rot, wrench.copy(), distance)
         if k % 10 == 9:
             pos = data.site_xpos[site]
             distance += float(np.linalg.norm(pos - last_pos))
             last_pos = pos.copy()
-            _pace(realtime, wall0, (k + 1) * dt)
+            if realtime:
+                _pace(realtime, wall0, (k + 1) * dt)
         if on_tick is not None and k % tick_every == 0:
             on_tick(k, wrench)
     sim.hold(1)  # one more step so the kinematics in data are of the final state

@@ -49,7 +49,8 @@ class WrenchSensor:
         self.model = arm.model
         self.noise_sigma = float(noise_sigma)
         self.rng = np.random.default_rng(seed)
-        self._noise = np.zeros((0, 6))
+        self._noise = np.zeros((0, 6))  # (block, 6) drawn noise
+        self._f2: list[float] = []  # (block,) |f|^2 of each noise row
         self._next = 0
         nv = self.model.nv
         self._qfrc = np.zeros(nv)
@@ -87,12 +88,22 @@ class WrenchSensor:
         """The next noise sample (6,) (zeros when ``noise_sigma`` is 0)."""
         if self.noise_sigma == 0.0:
             return np.zeros(6)
+        return self.next_noise()[0].copy()
+
+    def next_noise(self) -> tuple[np.ndarray, float]:
+        """The next noise sample (6,) (a read-only view) and its force part's squared norm.
+
+        For the 1 kHz loop: without contact the measured wrench is the noise alone, and its
+        ``|f|^2`` is precomputed per block.
+        """
         if self._next >= len(self._noise):
             self._noise = self.rng.normal(0.0, self.noise_sigma, size=(_NOISE_BLOCK, 6))
+            self._noise.flags.writeable = False
+            self._f2 = np.einsum("ij,ij->i", self._noise[:, :3], self._noise[:, :3]).tolist()
             self._next = 0
-        sample = self._noise[self._next]
+        i = self._next
         self._next += 1
-        return np.asarray(sample.copy())
+        return self._noise[i], self._f2[i]
 
     def measure(self, data: mujoco.MjData) -> np.ndarray:
         """Measured TCP wrench (6,): the true wrench plus one noise sample."""

@@ -101,6 +101,8 @@ def test_path_into_obstacle_reports_contact_and_returns_to_start(executor):
     # The object meets the face after 0.05 m of travel.
     assert c.pose[1] == pytest.approx(P_HOME[1] + 0.05, abs=0.005)
     assert 0.0 < c.progress < 0.2 and c.time_s > 0.0
+    # Pose, joints and wrench are of the same instant: FK of the joints gives the pose.
+    np.testing.assert_allclose(dh_fk(np.asarray(c.joint_positions))[:3, 3], c.pose[:3], atol=1e-9)
     assert res.distance_m == pytest.approx(0.05, abs=0.005)
     np.testing.assert_allclose(executor.sim.joints(), executor.start_q, atol=1e-12)
     np.testing.assert_allclose(res.final_joint_positions, executor.start_q, atol=1e-12)
