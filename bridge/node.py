@@ -329,10 +329,13 @@ class ExecutorNode:
     # --- helpers ---
 
     def _publish(self, result: Result) -> Result:
-        stamped = self._result_out.put(result)
+        stamped = self._result_out.put(result, before_send=self._record)
         assert isinstance(stamped, Result)
-        self.published.append(stamped)
         return stamped
+
+    def _record(self, msg: Message) -> None:
+        assert isinstance(msg, Result)
+        self.published.append(msg)
 
     def _reply(self, query: zenoh.Query, msg: Message) -> None:
         try:

@@ -165,11 +165,18 @@ class Outbox:
         self.sequencer = sequencer
         self._lock = threading.Lock()
 
-    def put(self, msg: Message) -> Message:
-        """Stamp, encode and publish ``msg``; returns the stamped message that was sent."""
+    def put(self, msg: Message, before_send: Callable[[Message], None] | None = None) -> Message:
+        """Stamp, encode and publish ``msg``; returns the stamped message that was sent.
+
+        ``before_send(stamped)`` runs just before the put, e.g. to record the message where
+        a receiver that reacts to it will already find it.
+        """
         with self._lock:
             stamped = self.sequencer.stamp(msg)
-            self.publisher.put(encode(stamped))
+            data = encode(stamped)
+            if before_send is not None:
+                before_send(stamped)
+            self.publisher.put(data)
         return stamped
 
     def close(self) -> None:
