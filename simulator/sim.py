@@ -65,7 +65,7 @@ class ArmSim:
         """Reset the whole MjData (scene bodies included) to the model's initial state."""
         mujoco.mj_resetData(self.model, self.data)
         if self.dynamics is not None and hasattr(self.dynamics, "reset"):
-            self.dynamics.reset(self.model, self.data)
+            self.dynamics.reset(self.data)  # parks the cart (simulator.scene_dynamics)
         mujoco.mj_forward(self.model, self.data)
 
     def step(self, q_ref: np.ndarray, qd_ref: np.ndarray) -> None:
