@@ -7,7 +7,8 @@ Behaviour (docs/conventions.md, "Executor behaviour every backend shares"):
   (:class:`Workspace`), a TCP speed or rotation rate over the limit, a sample unreachable by
   IK (or a branch flip), a joint speed over its limit. A rejected trajectory moves no joint.
 * Then the scene is reset (the cart parked again, each attempt meets the same scene) and the
-  arm placed at the IK solution of the first pose: in simulation the arm starts every attempt
+  arm placed at the IK solution of the first pose (seeded from the task's home joints, so the
+  same path always takes the same branch): in simulation the arm starts every attempt
   exactly at the start pose.
 * The path is followed at 1 kHz; ``should_stop()`` is polled every tick. When ``|f|`` exceeds
   the trajectory's threshold the arm stops and the contact (pose relative to R_ref as a
@@ -302,7 +303,9 @@ class MujocoExecutor(Executor):
             return _reject(traj, why, q_now)
         R_ref = quat_xyzw_to_matrix(quat)
         t_plan = time.perf_counter()
-        plan, why = plan_joints(self.ik, poses, times, R_ref, q_now)
+        # IK starts from the task's home configuration, not from wherever the last attempt
+        # left the arm: the arm then takes the same branch for the same path every time.
+        plan, why = plan_joints(self.ik, poses, times, R_ref, self.home_q)
         if plan is None:
             return _reject(traj, why, q_now)
         why = check_joint_speed(plan)
