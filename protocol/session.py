@@ -1,9 +1,12 @@
 """Opening a Zenoh session the touchpath way: explicit config, loopback by default.
 
-Default topology on one machine: the executor (simulator server or hardware bridge) is the
-*hub* and listens on ``tcp/127.0.0.1:7447``; every other node connects there and also listens
-on an ephemeral loopback port, so Zenoh's gossip lets the other peers (planner, CLI clients)
-find and link to each other directly. Multicast scouting is off, so nothing leaves the host.
+Default topology on one machine, the same config for every node (so start order does not
+matter): each node tries to listen on the *hub* endpoint ``tcp/127.0.0.1:7447`` (the first
+node up gets it; for the others the failure is ignored), also listens on an ephemeral loopback
+port, and connects to the hub endpoint. Zenoh's gossip then tells every peer the others'
+ephemeral locators, so all nodes link to each other directly, and they stay linked if the
+hub's owner exits (the next node started takes the port over). Multicast scouting is off, so
+nothing leaves the host.
 
 For several hosts, routers, TLS or access control, pass a JSON5 Zenoh config file with
 ``--zenoh-config`` (or set ``ZENOH_CONFIG``); no code changes.
@@ -44,19 +47,22 @@ def endpoint(port: int | None = None, host: str = DEFAULT_HOST) -> str:
 
 def make_config(
     *,
-    hub: bool,
+    hub: bool | None = None,
     listen: Sequence[str] | None = None,
     connect: Sequence[str] | None = None,
     config_file: str | Path | None = None,
     port: int | None = None,
 ) -> zenoh.Config:
-    """Build the Zenoh config of a node.
+    """Build the Zenoh config of a node (peer mode, loopback, multicast scouting off).
 
-    ``hub`` nodes (executors) listen on ``endpoint(port)``; the others connect to it and
-    listen on an ephemeral loopback port. Explicit ``listen``/``connect`` lists replace those
-    defaults. With ``config_file`` (or $ZENOH_CONFIG) the file is the base and only explicit
-    lists override it; otherwise the config is peer mode with multicast scouting off.
+    Defaults: listen on ``endpoint(port)`` if free (failure ignored) and on an ephemeral
+    loopback port; connect to ``endpoint(port)``. Explicit ``listen``/``connect`` lists
+    replace those defaults, and then a listen failure is fatal. With ``config_file`` (or
+    $ZENOH_CONFIG) the file is the base and only explicit lists override it. ``hub`` is
+    accepted for callers that name their role; it no longer changes the defaults, which are
+    the same for every node.
     """
+    del hub  # same defaults for every node; see the module docstring
     path = config_file if config_file is not None else os.environ.get(CONFIG_ENV) or None
     if path is not None:
         config = zenoh.Config.from_file(str(path))
@@ -66,15 +72,16 @@ def make_config(
             config.insert_json5("connect/endpoints", json.dumps(list(connect)))
         return config
     hub_endpoint = endpoint(port)
-    if listen is None or not listen:
-        listen = [hub_endpoint] if hub else [endpoint(0)]
-    if connect is None or not connect:
-        connect = [] if hub else [hub_endpoint]
     config = zenoh.Config()
     # insert_json5 takes JSON text, hence json.dumps even for plain strings.
     config.insert_json5("mode", json.dumps("peer"))
-    config.insert_json5("listen/endpoints", json.dumps(list(listen)))
-    config.insert_json5("connect/endpoints", json.dumps(list(connect)))
+    if listen:
+        config.insert_json5("listen/endpoints", json.dumps(list(listen)))
+    else:
+        config.insert_json5("listen/endpoints", json.dumps([hub_endpoint, endpoint(0)]))
+        # The hub port is taken when another node owns it: carry on with the ephemeral one.
+        config.insert_json5("listen/exit_on_failure", "false")
+    config.insert_json5("connect/endpoints", json.dumps(list(connect or [hub_endpoint])))
     config.insert_json5("scouting/multicast/enabled", "false")
     return config
 
@@ -133,7 +140,7 @@ def add_session_arguments(parser: argparse.ArgumentParser) -> None:
         "--port",
         type=int,
         default=None,
-        help=f"loopback port of the executor hub (default ${PORT_ENV} or {DEFAULT_PORT})",
+        help=f"loopback hub port every node meets on (default ${PORT_ENV} or {DEFAULT_PORT})",
     )
     group.add_argument(
         "--zenoh-config",
@@ -143,8 +150,9 @@ def add_session_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def config_from_args(args: argparse.Namespace, *, hub: bool) -> zenoh.Config:
-    """The Zenoh config for parsed :func:`add_session_arguments` flags."""
+def config_from_args(args: argparse.Namespace, *, hub: bool | None = None) -> zenoh.Config:
+    """The Zenoh config for parsed :func:`add_session_arguments` flags (``hub``: see
+    :func:`make_config`)."""
     keys.validate_name(args.cell)
     return make_config(
         hub=hub,

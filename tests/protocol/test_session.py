@@ -10,6 +10,7 @@ import threading
 from pathlib import Path
 
 import pytest
+from zenoh import open as zenoh_open
 
 from protocol import Heartbeat, decode, encode
 from protocol.session import (
@@ -26,20 +27,28 @@ def _get(config: object, key: str) -> object:
     return json.loads(config.get_json(key))  # type: ignore[attr-defined]
 
 
-def test_hub_listens_on_loopback_and_connects_nowhere() -> None:
-    """A hub's default config: peer mode, listen tcp/127.0.0.1:<port>, multicast off."""
-    config = make_config(hub=True, port=17001)
+def test_default_config_is_loopback_peer_without_multicast() -> None:
+    """Default: peer mode, listen on the hub port and an ephemeral loopback port, connect to
+    the hub port, listen failure tolerated, multicast scouting off."""
+    config = make_config(port=17001)
     assert _get(config, "mode") == "peer"
-    assert _get(config, "listen/endpoints") == ["tcp/127.0.0.1:17001"]
-    assert _get(config, "connect/endpoints") == []
+    assert _get(config, "listen/endpoints") == ["tcp/127.0.0.1:17001", "tcp/127.0.0.1:0"]
+    assert _get(config, "listen/exit_on_failure") is False
+    assert _get(config, "connect/endpoints") == ["tcp/127.0.0.1:17001"]
     assert _get(config, "scouting/multicast/enabled") is False
 
 
-def test_non_hub_connects_to_hub_and_listens_on_ephemeral_loopback_port() -> None:
-    """Other nodes connect to the hub and listen on 127.0.0.1:0 so gossip can mesh them."""
-    config = make_config(hub=False, port=17002)
-    assert _get(config, "connect/endpoints") == ["tcp/127.0.0.1:17002"]
-    assert _get(config, "listen/endpoints") == ["tcp/127.0.0.1:0"]
+def test_hub_flag_does_not_change_defaults() -> None:
+    """Every node gets the same defaults, so two 'hub' callers can share a port."""
+    assert str(make_config(hub=True, port=17002)) == str(make_config(hub=False, port=17002))
+
+
+def test_explicit_endpoints_replace_defaults() -> None:
+    """--listen/--connect lists replace the defaults; a failing explicit listen is fatal."""
+    config = make_config(listen=["tcp/127.0.0.1:17008"], connect=["tcp/127.0.0.1:17009"])
+    assert _get(config, "listen/endpoints") == ["tcp/127.0.0.1:17008"]
+    assert _get(config, "listen/exit_on_failure") in (None, True)
+    assert _get(config, "connect/endpoints") == ["tcp/127.0.0.1:17009"]
 
 
 def test_default_port_comes_from_environment(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -58,7 +67,7 @@ def test_config_file_and_env_variable_replace_defaults(
     path.write_text(
         '{ mode: "peer", // a comment, JSON5\n'
         ' connect: { endpoints: ["tcp/127.0.0.1:17004"] },'
-        ' scouting: { multicast: { enabled: false } } }'
+        " scouting: { multicast: { enabled: false } } }"
     )
     config = make_config(hub=False, config_file=path)
     assert _get(config, "connect/endpoints") == ["tcp/127.0.0.1:17004"]
@@ -77,7 +86,7 @@ def test_cli_flags_build_the_config() -> None:
     config = config_from_args(args, hub=False)
     assert _get(config, "connect/endpoints") == ["tcp/127.0.0.1:17006"]
     args = parser.parse_args(["--port", "17007"])
-    assert _get(config_from_args(args, hub=True), "listen/endpoints") == ["tcp/127.0.0.1:17007"]
+    assert _get(config_from_args(args), "connect/endpoints") == ["tcp/127.0.0.1:17007"]
 
 
 def test_cli_refuses_invalid_cell() -> None:
@@ -89,7 +98,7 @@ def test_cli_refuses_invalid_cell() -> None:
 
 
 def test_two_sessions_exchange_a_message_on_loopback(port: int) -> None:
-    """A hub and a peer on 127.0.0.1:<port> deliver a put to a subscriber."""
+    """Two sessions with the default config on 127.0.0.1:<port> deliver a put."""
     got = threading.Event()
     seen: list[Heartbeat] = []
 
@@ -98,8 +107,8 @@ def test_two_sessions_exchange_a_message_on_loopback(port: int) -> None:
         got.set()
 
     with (
-        open_session(make_config(hub=True, port=port)) as hub,
-        open_session(make_config(hub=False, port=port)) as peer,
+        open_session(make_config(port=port)) as hub,
+        open_session(make_config(port=port)) as peer,
     ):
         sub = hub.declare_subscriber("touchpath/test/x", on_sample)
         pub = peer.declare_publisher("touchpath/test/x")
@@ -124,3 +133,26 @@ def test_stop_handlers_turn_sigterm_into_an_event() -> None:
     finally:
         signal.signal(signal.SIGINT, old_int)
         signal.signal(signal.SIGTERM, old_term)
+
+
+def test_nodes_stay_linked_after_the_hub_port_owner_closes(port: int) -> None:
+    """Three default-config sessions mesh; the two left keep talking when the first one
+    (owner of the hub port) closes."""
+    owner = zenoh_open(make_config(port=port))
+    with open_session(make_config(port=port)) as a, open_session(make_config(port=port)) as b:
+        try:
+            got = threading.Event()
+            sub = a.declare_subscriber("touchpath/test/m", lambda _s: got.set())
+            pub = b.declare_publisher("touchpath/test/m")
+            matched = threading.Event()
+            listener = pub.declare_matching_listener(
+                lambda s: matched.set() if s.matching else None
+            )
+            assert matched.wait(10)
+        finally:
+            owner.close()
+        pub.put(b"x")
+        assert got.wait(5)
+        listener.undeclare()
+        pub.undeclare()
+        sub.undeclare()
