@@ -1,5 +1,7 @@
 """Tests of simulator.executor: pre-motion checks, contact, homing, reach, commands."""
 
+import time
+
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
@@ -158,3 +160,13 @@ def test_reset_scene_command_sets_seed_and_noise(executor):
     assert reply.ok and executor.seed == 4 and executor.sim.sensor.noise_sigma == 0.3
     bad = executor.configure(Command(action="reset_scene", scene="no_such_scene"))
     assert not bad.ok and "no_such_scene" in bad.reason
+
+
+def test_realtime_pacing_follows_the_wall_clock():
+    """With realtime=True a 0.3 s path takes at least 0.3 s of wall time."""
+    ex = MujocoExecutor(held_geoms=[OBJECT], realtime=True)
+    traj = _line(_pose(P_HOME), _pose(P_HOME - np.array([0, 0.06, 0])))
+    t0 = time.perf_counter()
+    res = ex.execute(traj, _never)
+    assert res.outcome == "reached"
+    assert time.perf_counter() - t0 >= 0.29

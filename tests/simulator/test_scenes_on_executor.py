@@ -41,3 +41,27 @@ def test_taught_path_contacts_and_clearing_path_reaches(name):
     if task.clearing_control_points is not None:
         res = ex.execute(_trajectory(task, task.clearing_control_points), lambda: False)
         assert res.outcome == "reached", res.reason or res.contact
+
+
+def test_cart_moves_during_an_attempt_and_is_parked_after():
+    """part_box_unloading: the cart is stepped each tick, triggers, and is parked on reset."""
+    if "part_box_unloading" not in list_scenes():
+        pytest.skip("scene not shipped")
+    task = load_task("part_box_unloading")
+    ex = MujocoExecutor("part_box_unloading", seed=1)
+    dyn = ex.sim.dynamics
+    seen = {"steps": 0, "triggered": False}
+    real_step = dyn.step
+
+    def spy(model, data):
+        real_step(model, data)
+        seen["steps"] += 1
+        seen["triggered"] |= dyn.triggered
+
+    dyn.step = spy
+    res = ex.execute(_trajectory(task, task.control_points), lambda: False)
+    assert seen["steps"] > 100 and seen["triggered"]
+    assert res.outcome == "contact"
+    # Homing reset the scene: the cart is parked and re-armed for the next attempt.
+    assert not dyn.triggered
+    np.testing.assert_allclose(ex.sim.data.mocap_pos[dyn.mocap], dyn.parked)
