@@ -1,0 +1,231 @@
+"""Conformance check a bridge author runs against a running executor on a cell.
+
+    python -m bridge.conformance --cell cell1 [--connect tcp/127.0.0.1:7447]
+
+It plays the planner (token + heartbeat as role ``planner``) and checks, in order: presence
+and heartbeat, ``info``, the state stream, a harmless trajectory (a 2 mm up-and-down move at
+the current TCP pose, 4 mm/s), idempotent resend of that trajectory id, rejection of a
+NaN-free but invalid trajectory (too fast), that junk on the trajectory key is ignored, and
+the ``stop`` command. Exit code 0 when every check passes.
+
+On a real arm: clear the workspace, keep the e-stop at hand, and check the harmless move is
+harmless for your cell (``--up-m`` sets its size). Its orientation is the current TCP pose's
+rotation vector relative to ``--ref-quat`` (default identity, i.e. the state's tcp_pose is
+taken as given).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+import time
+import uuid
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+
+import zenoh
+
+from bridge.client import ExecutorClient
+from protocol.messages import PROTOCOL_VERSION, ExecutorState, Trajectory
+from protocol.session import add_session_arguments, config_from_args, open_session
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Check:
+    """Outcome of one conformance check."""
+
+    name: str
+    passed: bool
+    detail: str
+
+
+def harmless_trajectory(
+    state: ExecutorState,
+    ref_quat_xyzw: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
+    up_m: float = 0.002,
+    speed_m_s: float = 0.004,
+) -> Trajectory:
+    """Up ``up_m`` along base z and back down, from the current TCP pose, at ``speed_m_s``."""
+    p = list(state.tcp_pose)
+    top = [p[0], p[1], p[2] + up_m, *p[3:]]
+    leg = up_m / speed_m_s
+    n = 5  # samples per leg
+    poses = [
+        [p[0], p[1], p[2] + up_m * (i / n if i <= n else (2 * n - i) / n), *p[3:]]
+        for i in range(2 * n + 1)
+    ]
+    times = [leg * i / n for i in range(2 * n + 1)]
+    return Trajectory(
+        trajectory_id=f"conformance-{uuid.uuid4().hex[:8]}",
+        run_id="conformance",
+        attempt=1,
+        reference_quat_xyzw=list(ref_quat_xyzw),
+        poses=poses,
+        times=times,
+        control_points=[p, top, p],
+        max_tcp_speed_m_s=2 * speed_m_s,
+        contact_force_threshold_n=20.0,
+    )
+
+
+def too_fast_trajectory(base: Trajectory) -> Trajectory:
+    """Same start, but 1 m along x in 1 ms: finite, well-formed, and 1000 m/s."""
+    p = base.poses[0]
+    far = [p[0] + 1.0, *p[1:]]
+    return base.model_copy(
+        update={
+            "trajectory_id": f"conformance-invalid-{uuid.uuid4().hex[:8]}",
+            "poses": [p, far],
+            "times": [0.0, 0.001],
+            "control_points": [p, far],
+            "max_tcp_speed_m_s": 1000.0,
+        }
+    )
+
+
+def run_checks(
+    session: zenoh.Session,
+    cell: str,
+    timeout_s: float = 10.0,
+    ref_quat_xyzw: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
+    up_m: float = 0.002,
+) -> list[Check]:
+    """Run every check against the executor of ``cell``; stops early if it is absent."""
+    checks: list[Check] = []
+
+    def check(name: str, fn: Callable[[], str]) -> bool:
+        try:
+            detail = fn()
+            checks.append(Check(name, True, detail))
+            return True
+        except Exception as exc:  # a failed check is a report line, not a crash
+            checks.append(Check(name, False, f"{type(exc).__name__}: {exc}"))
+            return False
+
+    with ExecutorClient(session, cell, sender="conformance") as client:
+
+        def presence() -> str:
+            if not client.wait_executor(timeout_s):
+                raise AssertionError(
+                    "no alive/executor token with heartbeat and trajectory subscriber"
+                )
+            age = client.executor.heartbeat_age()
+            return f"token present, heartbeat age {age:.3f} s"
+
+        if not check("presence and heartbeat", presence):
+            return checks
+        # The executor must hear our planner heartbeat before it moves.
+        time.sleep(0.3)  # two heartbeat periods: let it see us (there is no ack to wait on)
+
+        def info() -> str:
+            i = client.info(timeout_s)
+            assert i.protocol_version == PROTOCOL_VERSION
+            assert len(i.joint_limits) == i.dof
+            return f"{i.robot}, dof {i.dof}, {i.max_tcp_speed_m_s} m/s, features {i.features}"
+
+        check("info answers", info)
+
+        def state_stream() -> str:
+            first = client.latest_state(timeout_s)
+            t0 = time.monotonic()
+            n0 = client.states_received
+            client.wait_state(lambda s: s.seq >= first.seq + 10, timeout_s)
+            rate = (client.states_received - n0) / max(time.monotonic() - t0, 1e-6)
+            assert first.mode in ("idle", "stopped"), f"executor not idle: {first.mode}"
+            return f"mode {first.mode}, about {rate:.0f} Hz"
+
+        check("state streams", state_stream)
+
+        harmless: list[Trajectory] = []
+
+        def harmless_run() -> str:
+            traj = harmless_trajectory(client.latest_state(timeout_s), ref_quat_xyzw, up_m)
+            harmless.append(traj)
+            result = client.run(traj, timeout_s + traj.times[-1])
+            assert result.trajectory_id == traj.trajectory_id
+            assert (result.run_id, result.attempt) == (traj.run_id, traj.attempt)
+            assert result.outcome in ("reached", "contact"), f"{result.outcome}: {result.reason}"
+            return f"outcome {result.outcome}, distance {result.distance_m:.4f} m"
+
+        check("harmless trajectory gets its result", harmless_run)
+
+        def resend() -> str:
+            assert harmless, "no harmless trajectory ran"
+            t0 = time.monotonic()
+            again = client.run(harmless[0], timeout_s)
+            took = time.monotonic() - t0
+            assert again.trajectory_id == harmless[0].trajectory_id
+            assert took < harmless[0].times[-1], f"took {took:.2f} s: did it move again?"
+            return f"cached result in {took * 1000:.0f} ms"
+
+        check("resent trajectory id gives the cached result", resend)
+
+        def invalid() -> str:
+            base = harmless[0] if harmless else harmless_trajectory(client.latest_state())
+            bad = too_fast_trajectory(base)
+            result = client.run(bad, timeout_s)
+            assert result.outcome == "rejected", f"outcome {result.outcome}, expected rejected"
+            assert result.reason, "rejection without a reason"
+            assert result.distance_m == 0.0, f"moved {result.distance_m} m before rejecting"
+            return f"rejected: {result.reason}"
+
+        check("invalid trajectory is rejected without motion", invalid)
+
+        def junk() -> str:
+            client.send_raw(b"\xc1 not msgpack")
+            client.send_raw(json.dumps({"kind": "trajectory"}).encode())
+            client.info(timeout_s)
+            return "still answering after junk"
+
+        check("junk on the trajectory key is ignored", junk)
+
+        def stop() -> str:
+            reply = client.command("stop", timeout_s, command_id="conformance-stop")
+            assert reply.command_id == "conformance-stop"
+            assert reply.ok, reply.reason
+            return "stop acknowledged"
+
+        check("stop command is answered", stop)
+    return checks
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Flags: timeout, harmless-move size, reference quaternion, --json, session flags."""
+    parser.add_argument("--timeout", type=float, default=10.0, help="per-check timeout, s")
+    parser.add_argument("--up-m", type=float, default=0.002, help="harmless move height, m")
+    parser.add_argument(
+        "--ref-quat",
+        default="0,0,0,1",
+        metavar="X,Y,Z,W",
+        help="reference orientation of the harmless move",
+    )
+    parser.add_argument("--json", action="store_true", help="print the checks as JSON")
+    add_session_arguments(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the checks and print them; 0 if all passed."""
+    ref = [float(v) for v in args.ref_quat.split(",")]
+    with open_session(config_from_args(args)) as session:
+        checks = run_checks(session, args.cell, args.timeout, ref, args.up_m)
+    if args.json:
+        print(json.dumps([asdict(c) for c in checks], indent=2))
+    else:
+        for c in checks:
+            print(f"{'PASS' if c.passed else 'FAIL'}  {c.name}: {c.detail}")
+    return 0 if checks and all(c.passed for c in checks) else 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``python -m bridge.conformance``."""
+    parser = argparse.ArgumentParser(prog="python -m bridge.conformance", description=__doc__)
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

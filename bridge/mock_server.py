@@ -1,0 +1,122 @@
+"""Serve the KinematicMockExecutor over the protocol: ``python -m bridge.mock_server``.
+
+A stand-in executor for integration tests and for trying a planner without MuJoCo::
+
+    python -m bridge.mock_server --cell cell1 --box 0.45,-0.5,0,0.6,0.5,1 --time-scale 1
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from collections.abc import Sequence
+
+from bridge.mock import Box, KinematicMockExecutor
+from bridge.node import ExecutorNode
+from protocol.liveliness import SILENCE_TIMEOUT_S
+from protocol.session import (
+    add_session_arguments,
+    config_from_args,
+    install_stop_handlers,
+    open_session,
+)
+
+log = logging.getLogger("touchpath.mock")
+
+
+def _floats(text: str, n: int) -> tuple[float, ...]:
+    values = tuple(float(v) for v in text.split(","))
+    if len(values) != n:
+        raise argparse.ArgumentTypeError(f"expected {n} comma-separated numbers, got {text!r}")
+    return values
+
+
+def _box(text: str) -> Box:
+    v = _floats(text, 6)
+    return Box(lower=(v[0], v[1], v[2]), upper=(v[3], v[4], v[5]))
+
+
+def _point(text: str) -> tuple[float, ...]:
+    return _floats(text, 3)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Flags: obstacles, held object points, pacing, watchdog, and the session flags."""
+    parser.add_argument(
+        "--box",
+        type=_box,
+        action="append",
+        default=[],
+        metavar="X0,Y0,Z0,X1,Y1,Z1",
+        help="obstacle box corners in base, m (repeatable)",
+    )
+    parser.add_argument(
+        "--point",
+        type=_point,
+        action="append",
+        default=[],
+        metavar="X,Y,Z",
+        help="held-object point in the TCP frame, m (repeatable; default the TCP itself)",
+    )
+    parser.add_argument("--stiffness", type=float, default=2000.0, help="contact stiffness, N/m")
+    parser.add_argument(
+        "--time-scale", type=float, default=0.0, help="1 = real time, 0 = as fast as possible"
+    )
+    parser.add_argument("--max-speed", type=float, default=0.5, help="robot TCP speed limit, m/s")
+    parser.add_argument("--scene", default=None, help="scene name reported in info")
+    parser.add_argument(
+        "--planner-timeout",
+        type=float,
+        default=SILENCE_TIMEOUT_S,
+        metavar="S",
+        help="stop when the planner heartbeat is silent this long, s",
+    )
+    parser.add_argument(
+        "--no-require-planner",
+        action="store_true",
+        help="accept trajectories without a planner heartbeat",
+    )
+    parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
+    add_session_arguments(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Serve until SIGINT/SIGTERM; returns the exit code."""
+    logging.basicConfig(
+        level=logging.DEBUG if args.verbose else logging.INFO,
+        format="%(asctime)s %(name)s %(levelname)s %(message)s",
+    )
+    executor = KinematicMockExecutor(
+        boxes=args.box,
+        points_tcp=args.point or [(0.0, 0.0, 0.0)],
+        stiffness_n_m=args.stiffness,
+        time_scale=args.time_scale,
+        max_tcp_speed_m_s=args.max_speed,
+        scene=args.scene,
+    )
+    stop = install_stop_handlers()
+    with open_session(config_from_args(args)) as session:
+        node = ExecutorNode(
+            executor,
+            args.cell,
+            session,
+            planner_timeout_s=args.planner_timeout,
+            require_planner=not args.no_require_planner,
+            sender="mock",
+        )
+        log.info("mock executor serving cell %r with %d boxes", args.cell, len(args.box))
+        node.serve(stop)
+    log.info("mock executor stopped")
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``python -m bridge.mock_server``."""
+    parser = argparse.ArgumentParser(prog="python -m bridge.mock_server", description=__doc__)
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,60 @@
+"""The conformance suite passes against the mock served in a subprocess, and catches a
+backend that moves on an invalid trajectory."""
+
+from __future__ import annotations
+
+import subprocess
+from collections.abc import Callable, Iterator
+
+import pytest
+
+from bridge.conformance import run_checks
+from bridge.mock import KinematicMockExecutor
+from bridge.node import ExecutorNode
+from protocol.messages import Result, Trajectory
+from protocol.session import make_config, open_session
+
+CELL = "conf"
+
+
+@pytest.mark.integration
+def test_conformance_passes_against_mock_server_subprocess(
+    port: int, spawn: Callable[..., subprocess.Popen[str]]
+) -> None:
+    """Every conformance check passes against `python -m bridge.mock_server`."""
+    server = spawn("-m", "bridge.mock_server", "--cell", CELL, "--port", str(port))
+    with open_session(make_config(port=port)) as session:
+        checks = run_checks(session, CELL, timeout_s=15.0)
+    failed = [c for c in checks if not c.passed]
+    assert not failed, failed
+    assert len(checks) == 8
+    server.terminate()
+    _out, err = server.communicate(timeout=10)
+    assert server.returncode == 0, err
+
+
+class _Reckless(KinematicMockExecutor):
+    """A broken backend: skips validation, so it moves on anything."""
+
+    def execute(self, traj: Trajectory, should_stop: Callable[[], bool]) -> Result:
+        result = super().execute(traj.model_copy(update={"max_tcp_speed_m_s": 1e9}), should_stop)
+        if result.outcome == "rejected":  # pretend it went anyway
+            return result.model_copy(update={"outcome": "reached", "reason": "", "distance_m": 1.0})
+        return result
+
+
+@pytest.fixture
+def reckless_node(port: int) -> Iterator[None]:
+    """The reckless backend served in-process on the test port."""
+    with open_session(make_config(port=port)) as session:
+        node = ExecutorNode(_Reckless(max_tcp_speed_m_s=1e9), CELL, session)
+        with node:
+            yield
+
+
+def test_conformance_fails_a_backend_that_does_not_reject(port: int, reckless_node: None) -> None:
+    """The 'invalid trajectory is rejected' check fails for a backend that moves anyway."""
+    with open_session(make_config(port=port)) as session:
+        checks = {c.name: c for c in run_checks(session, CELL, timeout_s=10.0)}
+    assert checks["harmless trajectory gets its result"].passed
+    assert not checks["invalid trajectory is rejected without motion"].passed
