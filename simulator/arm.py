@@ -24,8 +24,11 @@ Decisions, and why:
   actuator (kv) whose control is the reference joint velocity, so the servo tracks
   ``tau = kp (q_ref - q) + kv (qd_ref - qd)`` without the lag a damping-only kv gives. Both
   actuator kinds are velocity-implicit under the ``implicitfast`` integrator, so the high gains
-  are stable at the 1 ms step. A large armature (reflected rotor inertia, as in geared arms)
-  keeps the joint-space inertia well conditioned.
+  are stable at the 1 ms step. A modest armature (reflected rotor inertia) keeps the
+  joint-space inertia well conditioned without making the arm heavy: the inertia the held
+  object brings into a collision sets the impact force at the first contact tick, and a heavy
+  arm (armature 2 kg m^2 was tried) gives hundreds of N where the paper's measured contact
+  forces were of the order of 1-10 N (Table 3 sets sigma = 0.1 N at 1-25 % of them).
 * Gravity stays on for the scene, but every arm body has ``gravcomp = 1`` (compensated, as a
   real controller does), and the held object has zero mass (paper, Appendix A).
 """
@@ -87,7 +90,7 @@ MAX_REACH_M = float(sum(abs(r.d) + abs(r.a) for r in PAPER_DH[1:]))
 # Servo and inertia figures (see the module docstring). Units: N m/rad, N m s/rad, kg m^2.
 KP = np.array([8000.0, 8000.0, 6000.0, 3000.0, 3000.0, 2000.0])
 KV = np.array([400.0, 400.0, 300.0, 120.0, 120.0, 80.0])
-ARMATURE = np.array([2.0, 2.0, 1.5, 0.5, 0.5, 0.3])
+ARMATURE = np.array([0.1, 0.1, 0.075, 0.025, 0.025, 0.015])
 # Link masses (kg) and a diagonal inertia (kg m^2) for each moving body: plausible figures, the
 # servo makes the result insensitive to them.
 _LINK_MASS = (4.0, 6.0, 3.0, 2.0, 1.0, 0.5)

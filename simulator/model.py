@@ -27,6 +27,7 @@ import numpy as np
 from simulator.arm import DOF, JOINT_NAMES, add_arm
 
 __all__ = [
+    "HELD_SOLREF",
     "TIMESTEP_S",
     "ArmModel",
     "ModelError",
@@ -36,6 +37,13 @@ __all__ = [
 ]
 
 TIMESTEP_S = 0.001  # 1 kHz control and torque sampling (paper 5.1)
+# Contact of the held object with anything: MuJoCo's direct soft-contact form
+# (-stiffness s^-2, -damping s^-1, per unit of constraint-space mass). The default
+# (time constant 0.02 s, critical damping) has a damping of ~105 s^-1, so a 0.2 m/s
+# impact gives ~100 N on the first tick; 20 s^-1 gives ~20 N, closer to the paper's contact
+# forces, and 1e4 s^-2 keeps the object from sinking in (about 1 mm under 50 N). Held geoms get
+# priority 1, so these parameters win over whatever the scene's geoms say.
+HELD_SOLREF = (-1.0e4, -20.0)
 
 
 class ModelError(ValueError):
@@ -120,6 +128,8 @@ def _add_primitive(body: mujoco.MjsBody, prim: Any, collide: bool, massless: boo
         geom.conaffinity = 0
     if massless:
         geom.density = 0.0  # the paper's object has zero mass
+        geom.priority = 1
+        geom.solref = np.array(HELD_SOLREF)
 
 
 def _base_spec() -> mujoco.MjSpec:
