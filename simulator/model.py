@@ -27,6 +27,7 @@ import numpy as np
 from simulator.arm import DOF, JOINT_NAMES, add_arm
 
 __all__ = [
+    "HELD_FRICTION",
     "HELD_SOLREF",
     "TIMESTEP_S",
     "ArmModel",
@@ -42,8 +43,13 @@ TIMESTEP_S = 0.001  # 1 kHz control and torque sampling (paper 5.1)
 # (time constant 0.02 s, critical damping) has a damping of ~105 s^-1, so a 0.2 m/s
 # impact gives ~100 N on the first tick; 20 s^-1 gives ~20 N, closer to the paper's contact
 # forces, and 1e4 s^-2 keeps the object from sinking in (about 1 mm under 50 N). Held geoms get
-# priority 1, so these parameters win over whatever the scene's geoms say.
+# priority 1, so these parameters win over whatever the scene's geoms say, friction included.
 HELD_SOLREF = (-1.0e4, -20.0)
+# Sliding, torsional, rolling friction of the held object's contacts (a plastic or metal part on
+# painted steel). With friction the force at an impact tilts from the surface normal (the arm's
+# Cartesian inertia couples the axes and friction holds the tangential part): about 14 deg at
+# 0.2 m/s head-on into a wall, 0 deg without friction.
+HELD_FRICTION = (0.5, 0.005, 0.0001)
 
 
 class ModelError(ValueError):
@@ -130,6 +136,7 @@ def _add_primitive(body: mujoco.MjsBody, prim: Any, collide: bool, massless: boo
         geom.density = 0.0  # the paper's object has zero mass
         geom.priority = 1
         geom.solref = np.array(HELD_SOLREF)
+        geom.friction = np.array(HELD_FRICTION)
 
 
 def _base_spec() -> mujoco.MjSpec:
