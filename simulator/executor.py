@@ -51,7 +51,12 @@ from simulator.follow import (
 )
 from simulator.ik import IKSolver
 from simulator.model import ArmModel, build_model
-from simulator.pose import absolute_rotations, quat_xyzw_to_matrix, relative_rotvec
+from simulator.pose import (
+    absolute_rotations,
+    quat_xyzw_to_matrix,
+    relative_rotvec,
+    rotation_error,
+)
 from simulator.sim import ArmSim
 
 __all__ = [
@@ -106,6 +111,7 @@ class _Snapshot(NamedTuple):
     wrench: np.ndarray
     trajectory_id: str | None
     progress: float
+    R_ref: np.ndarray  # (3, 3) the frame of the pose's rotation vector
 
 
 def _reject(traj: Trajectory, reason: str, q: np.ndarray) -> Result:
@@ -253,7 +259,7 @@ class MujocoExecutor(Executor):
     def state(self) -> ExecutorState:
         """Latest snapshot: mode, joints, TCP pose (rel. current R_ref), wrench, progress."""
         s = self._state
-        pose = np.concatenate([s.position, relative_rotvec(s.rotation, self._R_ref)])
+        pose = np.concatenate([s.position, relative_rotvec(s.rotation, s.R_ref)])
         return ExecutorState(
             sender="mujoco",
             mode=s.mode,
@@ -265,8 +271,11 @@ class MujocoExecutor(Executor):
         )
 
     def _snap(self, mode: Mode, traj_id: str | None, progress: float, wrench: np.ndarray) -> None:
+        # The pose is relative to the trajectory's R_ref while one is running or stopped,
+        # to the identity when idle (ExecutorState's convention).
+        R_ref = self._R_ref if traj_id is not None else np.eye(3)
         pos, rot = self.sim.tcp()
-        self._state = _Snapshot(mode, self.sim.joints(), pos, rot, wrench, traj_id, progress)
+        self._state = _Snapshot(mode, self.sim.joints(), pos, rot, wrench, traj_id, progress, R_ref)
 
     def execute(self, traj: Trajectory, should_stop: Callable[[], bool]) -> Result:
         """Check, then follow ``traj``; returns the Result (see the module docstring)."""
@@ -303,9 +312,16 @@ class MujocoExecutor(Executor):
             return _reject(traj, why, q_now)
         R_ref = quat_xyzw_to_matrix(quat)
         t_plan = time.perf_counter()
-        # IK starts from the task's home configuration, not from wherever the last attempt
-        # left the arm: the arm then takes the same branch for the same path every time.
-        plan, why = plan_joints(self.ik, poses, times, R_ref, self.home_q)
+        # IK starts from the current joints when the path starts where the TCP is (no jump);
+        # otherwise from the task's home configuration, not from wherever the last attempt
+        # left the arm, so the same path takes the same branch every time.
+        p_now, R_now = self.sim.tcp()
+        R_start = absolute_rotations(poses[0, 3:], R_ref)[0]
+        here = (
+            np.linalg.norm(poses[0, :3] - p_now) < 1e-3
+            and np.linalg.norm(rotation_error(R_start, R_now)) < 1e-3
+        )
+        plan, why = plan_joints(self.ik, poses, times, R_ref, q_now if here else self.home_q)
         if plan is None:
             return _reject(traj, why, q_now)
         why = check_joint_speed(plan)
@@ -353,7 +369,7 @@ class MujocoExecutor(Executor):
             "distance_m": out.distance_m,
         }
         if out.status == "reached":
-            self._snap("idle", tid, 1.0, out.wrench)
+            self._snap("idle", None, 0.0, out.wrench)
             return Result(
                 outcome="reached",
                 final_joint_positions=self.sim.joints().tolist(),
@@ -381,7 +397,7 @@ class MujocoExecutor(Executor):
         self._snap("homing", tid, out.time_s / times[-1], out.wrench)
         homing = self._return_to_start(q_ref, qd_ref, out.tick, stop_now)
         self.last_timing["homing_s"] = time.perf_counter() - t_end
-        self._snap("idle", tid, out.time_s / times[-1], np.zeros(6))
+        self._snap("idle", None, 0.0, np.zeros(6))
         return Result(
             outcome="contact",
             contact=contact,

@@ -10,11 +10,14 @@ import socket
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from bridge.conformance import run_checks
+from bridge.node import REASON_NO_PLANNER
 from protocol import keys
 from protocol.codec import decode, encode
 from protocol.liveliness import PeerWatcher, Presence
@@ -52,15 +55,14 @@ def _task_trajectory(name: str) -> Trajectory:
     )
 
 
-@pytest.mark.integration
-def test_sim_server_answers_a_trajectory_from_another_process():
-    """`touchpath sim` in its own process answers info and returns a contact Result."""
-    port = _free_port()
+@contextlib.contextmanager
+def _sim_server(port: int, *flags: str) -> Iterator[subprocess.Popen[str]]:
+    """`python -m touchpath.cli sim FLAGS` in its own process group, killed at the end."""
     env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONUNBUFFERED": "1"}
     env.pop("ZENOH_CONFIG", None)
-    flags = ["--scene", "part_extraction", "--seed", "2", "--noise", "0.1"]
+    cmd = [sys.executable, "-m", "touchpath.cli", "sim", *flags, "--port", str(port)]
     proc = subprocess.Popen(
-        [sys.executable, "-m", "touchpath.cli", "sim", *flags, "--port", str(port), "--cell", CELL],
+        [*cmd, "--cell", CELL],
         cwd=REPO,
         env=env,
         stdout=subprocess.PIPE,
@@ -69,6 +71,24 @@ def test_sim_server_answers_a_trajectory_from_another_process():
         start_new_session=True,
     )
     try:
+        yield proc
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGTERM)
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait(timeout=10)
+        proc.communicate(timeout=10)
+
+
+@pytest.mark.integration
+def test_sim_server_answers_a_trajectory_from_another_process():
+    """`touchpath sim` in its own process answers info and returns a contact Result."""
+    port = _free_port()
+    flags = ["--scene", "part_extraction", "--seed", "2", "--noise", "0.1"]
+    with _sim_server(port, *flags) as proc:
         config = make_config(hub=False, port=port)
         with open_session(config) as session:
             results: queue.Queue[Result] = queue.Queue()
@@ -87,28 +107,35 @@ def test_sim_server_answers_a_trajectory_from_another_process():
                 result = None
                 deadline = time.monotonic() + 60.0
                 # Resending is safe (results are idempotent by id) and covers a first
-                # publication racing the route set-up.
+                # publication racing the route set-up, or the executor not having heard our
+                # heartbeat yet (it rejects without caching, so the same id may come again).
                 while result is None and time.monotonic() < deadline:
                     pub.put(encode(traj))
                     with contextlib.suppress(queue.Empty):
                         result = results.get(timeout=5.0)
+                    if result is not None and result.reason == REASON_NO_PLANNER:
+                        result = None
+                        time.sleep(0.1)  # a heartbeat period: nothing to wait on but time
                 pub.undeclare()
             finally:
                 watcher.close()
                 planner.close()
                 sub.undeclare()
-        assert result is not None, "no result from the simulator"
-        assert result.trajectory_id == "it-1"
-        assert result.outcome == "contact", result.reason
-        assert result.contact is not None and result.homing == "reset"
-        assert np.linalg.norm(result.contact.wrench[:3]) > 2.0
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGTERM)
-            try:
-                proc.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                os.killpg(proc.pid, signal.SIGKILL)
-                proc.wait(timeout=10)
-        _out, err = proc.communicate(timeout=10)
-    assert proc.returncode in (0, -signal.SIGTERM), err[-2000:]
+        assert proc.poll() is None, "simulator exited early"
+    assert result is not None, "no result from the simulator"
+    assert result.trajectory_id == "it-1"
+    assert result.outcome == "contact", result.reason
+    assert result.contact is not None and result.homing == "reset"
+    assert np.linalg.norm(result.contact.wrench[:3]) > 2.0
+    assert proc.returncode in (0, -signal.SIGTERM)
+
+
+@pytest.mark.integration
+def test_sim_server_passes_the_bridge_conformance_suite():
+    """Every check of bridge.conformance passes against `touchpath sim` (bare arm)."""
+    port = _free_port()
+    with _sim_server(port), open_session(make_config(hub=False, port=port)) as session:
+        checks = run_checks(session, CELL, timeout_s=30.0)
+    failed = [c for c in checks if not c.passed]
+    assert not failed, failed
+    assert len(checks) == 8
