@@ -46,7 +46,7 @@ def straight_trajectory(
     for i in range(samples):
         u = i / (samples - 1)
         poses.append([s + u * (g - s) for s, g in zip(start, goal, strict=True)] + [0.0] * 3)
-        times.append(u * duration)
+        times.append(round(u * duration, 9))
     return Trajectory(
         trajectory_id=trajectory_id,
         run_id="run1",

@@ -1,4 +1,7 @@
-"""The protocol installs alone: a fresh venv with the base package has no MuJoCo or SciPy."""
+"""The protocol installs alone: a fresh venv with the base package has no MuJoCo or SciPy.
+
+About 5 s with a warm uv cache, so it stays in the default suite.
+"""
 
 from __future__ import annotations
 
@@ -34,7 +37,6 @@ def _uv() -> str:
     return found
 
 
-@pytest.mark.slow
 def test_base_install_imports_protocol_without_mujoco_or_scipy(tmp_path: Path) -> None:
     """`uv pip install <repo>` (no extras) into a fresh venv: protocol and bridge import,
     mujoco and scipy do not."""
