@@ -47,6 +47,7 @@ from simulator.follow import (
     follow,
     plan_joints,
     retrace,
+    slow_for_joint_limits,
     tick_references,
 )
 from simulator.ik import IKSolver
@@ -324,7 +325,10 @@ class MujocoExecutor(Executor):
         plan, why = plan_joints(self.ik, poses, times, R_ref, q_now if here else self.home_q)
         if plan is None:
             return _reject(traj, why, q_now)
-        why = check_joint_speed(plan)
+        plan, why = slow_for_joint_limits(plan)
+        if why:
+            return _reject(traj, why, q_now)
+        why = check_joint_speed(plan)  # a safeguard: the slowed plan must pass
         if why:
             return _reject(traj, why, q_now)
 
@@ -376,25 +380,27 @@ class MujocoExecutor(Executor):
                 homing="none",
                 **base,
             )
+        # Times reported are the trajectory's own: map back through any slowdown.
+        t_path = float(np.interp(out.time_s, plan.t, plan.t_path))
         if out.status == "stopped":
-            self._snap("stopped", tid, out.time_s / times[-1], out.wrench)
+            self._snap("stopped", tid, t_path / times[-1], out.wrench)
             return Result(
                 outcome="fault",
-                reason=f"stopped on request at t = {out.time_s:.3f} s (stop or heartbeat lost)",
+                reason=f"stopped on request at t = {t_path:.3f} s (stop or heartbeat lost)",
                 final_joint_positions=self.sim.joints().tolist(),
                 homing="none",
                 **base,
             )
-        sample = int(np.searchsorted(times, out.time_s, side="right") - 1)
+        sample = int(np.searchsorted(times, t_path, side="right") - 1)
         contact = Contact(
             pose=np.concatenate([out.position, relative_rotvec(out.rotation, R_ref)]).tolist(),
             wrench=out.wrench.tolist(),
             joint_positions=out.q.tolist(),
             progress=min(1.0, max(0.0, sample / (M - 1))),
             sample_index=max(0, sample),
-            time_s=out.time_s,
+            time_s=t_path,
         )
-        self._snap("homing", tid, out.time_s / times[-1], out.wrench)
+        self._snap("homing", tid, t_path / times[-1], out.wrench)
         homing = self._return_to_start(q_ref, qd_ref, out.tick, stop_now)
         self.last_timing["homing_s"] = time.perf_counter() - t_end
         self._snap("idle", None, 0.0, np.zeros(6))

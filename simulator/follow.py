@@ -35,6 +35,7 @@ __all__ = [
     "plan_joints",
     "resample",
     "retrace",
+    "slow_for_joint_limits",
     "tick_references",
 ]
 
@@ -42,11 +43,14 @@ SPEED_TOLERANCE = 1.02  # 2 % over a limit is rounding in the planner's timing, 
 
 
 class JointPlan(NamedTuple):
-    """IK nodes of a path: times ``t`` (K,) s, joints ``q`` (K, 6) rad, poses (K, 6)."""
+    """IK nodes of a path: execution times ``t`` (K,) s, joints ``q`` (K, 6) rad, poses (K, 6)
+    and ``t_path`` (K,) s, each node's time in the trajectory (equal to ``t`` unless
+    :func:`slow_for_joint_limits` stretched the timing)."""
 
     t: np.ndarray
     q: np.ndarray
     poses: np.ndarray
+    t_path: np.ndarray
 
 
 class FollowOutcome(NamedTuple):
@@ -123,7 +127,45 @@ def plan_joints(
         k = res.failed_index
         where = f"at t = {t[k]:.3f} s, position {np.round(samples[k, :3], 4).tolist()}"
         return None, f"unreachable: {res.reason} ({where})"
-    return JointPlan(t, res.q, samples), ""
+    return JointPlan(t, res.q, samples, t.copy()), ""
+
+
+def slow_for_joint_limits(
+    plan: JointPlan,
+    limits: np.ndarray = JOINT_VEL_LIMITS,
+    *,
+    margin: float = 0.95,
+    max_slowdown: float = 10.0,
+    window: int = 3,
+) -> tuple[JointPlan, str]:
+    """Stretch the timing where a joint would exceed ``margin * limits`` (6,) rad/s.
+
+    Near a singularity a TCP path at constant speed asks for fast joint motion; a robot
+    controller slows down there rather than fault. Each segment between IK nodes gets its
+    duration multiplied by the factor its fastest joint needs (a moving maximum over
+    ``window`` segments each side, so the speed changes gently); the path is unchanged and
+    only slower. Returns the new plan and ``""``, or the plan and a reason
+    (``over speed: ...``) when the slowdown would exceed ``max_slowdown`` (the path passes
+    through or very near a singularity).
+    """
+    if len(plan.t) < 2:
+        return plan, ""
+    dt = np.diff(plan.t)  # (K-1,)
+    need = np.max(np.abs(np.diff(plan.q, axis=0)) / (margin * limits), axis=1) / dt  # (K-1,)
+    factor = np.maximum(need, 1.0)
+    if window > 0 and np.any(factor > 1.0):
+        padded = np.pad(factor, window, mode="edge")
+        stack = np.lib.stride_tricks.sliding_window_view(padded, 2 * window + 1)
+        factor = stack.max(axis=1)
+    worst = int(np.argmax(factor))
+    if factor[worst] > max_slowdown:
+        j = int(np.argmax(np.abs(plan.q[worst + 1] - plan.q[worst]) / limits))
+        return plan, (
+            f"over speed: joint {j + 1} would need {factor[worst]:.3g} times its limit "
+            f"{limits[j]:.3g} rad/s near t = {plan.t_path[worst]:.3f} s (near a singularity)"
+        )
+    t_exec = np.concatenate([[0.0], np.cumsum(dt * factor)])
+    return plan._replace(t=t_exec), ""
 
 
 def check_joint_speed(plan: JointPlan, limits: np.ndarray = JOINT_VEL_LIMITS) -> str:
