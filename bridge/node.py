@@ -50,6 +50,8 @@ class _Job:
     command: Command | None = None
     query: zenoh.Query | None = None
     stop_reason: str | None = None
+    watched: bool = True
+    """The planner watchdog applies (a planner heartbeat was required or present at start)."""
     done: threading.Event = field(default_factory=threading.Event)
 
 
@@ -217,7 +219,10 @@ class ExecutorNode:
                     return
             else:
                 reason = None
-                self._current = _Job(traj=traj)
+                # Without require_planner, a trajectory sent while no planner beats (manual
+                # driving) is not watched; one sent while a planner beats always is.
+                watched = self.require_planner or self._watcher.beating
+                self._current = _Job(traj=traj, watched=watched)
                 self._jobs.put(self._current)
         if reason is not None:
             # Not cached: the same id may be resent once the executor is free / planner back.
@@ -245,10 +250,11 @@ class ExecutorNode:
     def _watchdog(self) -> None:
         with self._lock:
             job = self._current
-        if job is None or job.traj is None or job.stop_reason is not None:
+        if job is None or job.traj is None or job.stop_reason is not None or not job.watched:
             return
-        if not self._watcher.beating:
-            log.error("planner heartbeat silent > %.2f s: stopping the arm", self.planner_timeout_s)
+        # Token gone (planner exited or killed) or heartbeat silent (planner frozen).
+        if not (self._watcher.present and self._watcher.beating):
+            log.error("planner gone or silent > %.2f s: stopping the arm", self.planner_timeout_s)
             job.stop_reason = REASON_HEARTBEAT
             self.executor.stop()
 

@@ -53,6 +53,7 @@ class Presence:
         self.role = role
         self.period_s = period_s
         self._stop = threading.Event()
+        self._closed = False
         self._sequencer = Sequencer(sender or role)
         self._publisher = stream_publisher(session, keys.heartbeat(cell, role))
         self._token = session.liveliness().declare_token(keys.alive(cell, role))
@@ -70,12 +71,17 @@ class Presence:
             next_t += self.period_s
             self._stop.wait(max(0.0, next_t - time.monotonic()))
 
-    def close(self) -> None:
-        """Stop the heartbeat and withdraw the token (peers see the node gone at once)."""
-        if self._stop.is_set():
-            return
+    def stop_heartbeat(self) -> None:
+        """Stop beating but keep the token: what peers see of a frozen process (tests)."""
         self._stop.set()
         self._thread.join(timeout=2.0)
+
+    def close(self) -> None:
+        """Stop the heartbeat and withdraw the token (peers see the node gone at once)."""
+        if self._closed:
+            return
+        self._closed = True
+        self.stop_heartbeat()
         self._token.undeclare()
         self._publisher.undeclare()
 

@@ -203,8 +203,8 @@ def query_one(
 ) -> Message:
     """Send a query (payload ``request`` or none) and return the first valid reply.
 
-    Raises TimeoutError if no reply arrives within ``timeout_s``, ProtocolError carrying the
-    replier's reason if only error or malformed replies arrive.
+    Raises TimeoutError if no valid reply arrives within ``timeout_s``; when only error or
+    malformed replies came, the message carries the first reason.
     """
     payload = encode(request) if request is not None else None
     replies = session.get(key, payload=payload, timeout=timeout_s)
@@ -221,5 +221,5 @@ def query_one(
             errors.append(f"malformed reply: {exc}")
             log.warning("query %s: malformed reply: %s", key, exc)
     if errors:
-        raise ProtocolError(f"{key}: {errors[0]}")
+        raise TimeoutError(f"no valid reply on {key} within {timeout_s} s: {errors[0]}")
     raise TimeoutError(f"no reply on {key} within {timeout_s} s")

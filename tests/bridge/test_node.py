@@ -55,19 +55,39 @@ def test_trajectory_while_busy_is_rejected_with_reason_busy(serve: Serve) -> Non
 
 
 def test_watchdog_faults_when_planner_heartbeat_stops(serve: Serve) -> None:
-    """Planner heartbeat silent during execution -> stop, outcome fault with the reason."""
+    """Planner heartbeat silent (token kept, as a frozen process) -> stop, outcome fault."""
     mock = KinematicMockExecutor(time_scale=1.0)
     node, client = serve(mock, planner_timeout_s=0.3)
     traj = straight_trajectory(trajectory_id="t-watchdog", speed_m_s=0.05)  # 2 s
     client.send(traj)
     client.wait_state(lambda s: s.mode == "executing", 5.0)
     assert client.presence is not None
-    client.presence.close()
+    client.presence.stop_heartbeat()
     result = client.wait_result("t-watchdog", 3.0)
     assert result.outcome == "fault" and result.reason == REASON_HEARTBEAT
     assert result.distance_m < 0.09  # stopped well before the 0.1 m goal
+    assert node.planner.present  # the token stayed: the heartbeat alone caught it
     assert mock.state().mode == "stopped"
     assert node.published[-1].trajectory_id == "t-watchdog"
+
+
+def test_watchdog_faults_at_once_when_planner_goes(serve: Serve) -> None:
+    """Planner token withdrawn during execution -> fault without waiting for the timeout."""
+    mock = KinematicMockExecutor(time_scale=1.0)
+    _node, client = serve(mock, planner_timeout_s=5.0)
+    client.send(straight_trajectory(trajectory_id="t-gone", speed_m_s=0.05))  # 2 s
+    client.wait_state(lambda s: s.mode == "executing", 5.0)
+    assert client.presence is not None
+    client.presence.close()
+    result = client.wait_result("t-gone", 1.5)
+    assert result.outcome == "fault" and result.reason == REASON_HEARTBEAT
+
+
+def test_without_require_planner_unwatched_trajectories_run(serve: Serve) -> None:
+    """require_planner=False and no planner at all: trajectories run, no watchdog fault."""
+    mock = KinematicMockExecutor()
+    _node, client = serve(mock, heartbeat=False, require_planner=False)
+    assert client.run(straight_trajectory(trajectory_id="t-manual")).outcome == "reached"
 
 
 def test_no_planner_heartbeat_means_no_motion(serve: Serve) -> None:
