@@ -39,9 +39,12 @@ __all__ = [
 WRENCH_EPS = 1e-9
 #: Below this relative angle psi (rad) the rotation axis is undefined; theta is taken as pi.
 AXIS_UNDEFINED_BELOW_RAD = 1e-6
-# t^2 is clipped here before 1/(1 - t^2): exp(1 - 1/(1 - 0.999)) = exp(-999) underflows to
-# exactly 0.0, so the clip reproduces the bump's zero outside |t| < 1 without a mask.
+# t^2 is clipped before 1/(1 - t^2) so |t| >= 1 (outside the bump) gives a finite exponent
+# below -999; with the exponent floored at _EXP_FLOOR that is exp(-700) = 1e-304 where the
+# bump is 0. The floor matters for speed: exp() takes a slow path for results that
+# underflow, ten times slower here.
 _T2_CLIP = 0.999
+_EXP_FLOOR = -700.0
 
 G1Override = Callable[[Array], float]
 
@@ -95,26 +98,50 @@ class CostFunction:
         if not np.all(np.isfinite(X_init)):
             raise PlannerError("X_init must be finite")
         self.params = params
-        self.n_ctrl = X_init.shape[0]
-        self.n_free = 6 * (self.n_ctrl - 2)
+        self.n_ctrl = n = X_init.shape[0]
+        self.n_free = 6 * (n - 2)
         self.start = X_init[0].copy()
         self.goal = X_init[-1].copy()
         self.Z_init = X_init[1:-1].copy()  # (D, 6)
-        B = basis(self.n_ctrl, params.n_q)  # (N_q, N)
-        self.B_int = np.ascontiguousarray(B[:, 1:-1])  # (N_q, D)
-        self.C0 = np.outer(B[:, 0], self.start) + np.outer(B[:, -1], self.goal)  # (N_q, 6)
+        self.B = basis(n, params.n_q)  # (N_q, N)
+        # Control points with a column of ones: the cardinal functions sum to one, so the
+        # evaluation poses get a ones column too, which carries every constant offset below
+        # through the same matrix products.
+        self._X7 = np.ones((n, 7))
+        self._X7[0, :6], self._X7[-1, :6] = self.start, self.goal
         self.w6 = np.array([params.w_p] * 3 + [params.w_o] * 3)  # diag of W (21)
         self.alpha = params.alpha
         self.g1_override = g1_override
+        self._setup_shape_terms(X_init)
         self._setup_contacts(list(contacts))
+
+    def _setup_shape_terms(self, X_init: Array) -> None:
+        """alpha_2 G2 + alpha_3 G3 as the quadratic z^T H z + g . z + c, and G4's map."""
+        a2, a3 = self.alpha[1], self.alpha[2]
+        d = self.n_ctrl - 2
+        Bd = np.diff(self.B, axis=0)  # (N_q - 1, N): increments of the evaluation poses
+        Bi = Bd[:, 1:-1]  # (N_q - 1, D)
+        e = np.outer(Bd[:, 0], self.start) + np.outer(Bd[:, -1], self.goal)  # (N_q - 1, 6)
+        W = np.diag(self.w6)
+        # z is Z raveled row-major, so a per-kind weight is kron(., W) (22), (23).
+        H = a2 * np.kron(np.eye(d), W) + a3 * np.kron(Bi.T @ Bi, W)
+        g = -2.0 * a2 * (self.Z_init * self.w6).ravel() + 2.0 * a3 * ((Bi.T @ e) * self.w6).ravel()
+        c = a2 * float(np.sum(self.Z_init**2 * self.w6)) + a3 * float(np.sum(e**2 * self.w6))
+        self._H, self._g, self._c = H, g, c
+        # G4 (24)-(26): control-point increments dX = Dz @ z + d0, then the centred weighted
+        # squared lengths d_i - d_ave in one product with Wc.
+        Dn = np.diff(np.eye(self.n_ctrl), axis=0)  # (N - 1, N)
+        self._Dz = np.kron(Dn[:, 1:-1], np.eye(6))  # (6 (N - 1), 6 D)
+        self._d0 = (np.outer(Dn[:, 0], self.start) + np.outer(Dn[:, -1], self.goal)).ravel()
+        m = self.n_ctrl - 1
+        self._Wc = np.kron(np.eye(m) - 1.0 / m, self.w6[:, None])  # (6 (N - 1), N - 1)
 
     def _setup_contacts(self, contacts: list[Contact]) -> None:
         p = self.params
-        self.n_contacts = len(contacts)
-        if not contacts or g1_override_active(self):
-            self.has_contacts = False
+        self.n_contacts = K = len(contacts)
+        self.has_contacts = bool(contacts) and self.g1_override is None
+        if not self.has_contacts:
             return
-        self.has_contacts = True
         pc = np.array([c.position for c in contacts])  # (K, 3)
         f = np.array([c.force for c in contacts])  # (K, 3)
         n = np.array([c.moment for c in contacts])  # (K, 3)
@@ -124,27 +151,35 @@ class CostFunction:
         has_n = nn >= WRENCH_EPS
         f_hat = np.where(has_f[:, None], f / np.where(has_f, fn, 1.0)[:, None], 0.0)
         v_c = np.where(has_n[:, None], n / np.where(has_n, nn, 1.0)[:, None], 0.0)
-        # [f_hat | -2 p^c] stacked so one product gives s + p.f and the cross term of |d|^2.
-        self.pos_mat = np.ascontiguousarray(np.hstack([f_hat.T, -2.0 * pc.T]))  # (3, 2K)
-        self.pc_dot_f = np.einsum("ij,ij->i", pc, f_hat)  # (K,)
-        self.pc_sq = np.einsum("ij,ij->i", pc, pc)  # (K,)
-        self.inv_gamma = 1.0 / p.gamma_p
-        self.inv_sigma2 = 1.0 / p.sigma_p**2
+        s_pc = np.einsum("ij,ij->i", pc, f_hat)  # p^c . f_hat
+        inv_g, inv_s = 1.0 / p.gamma_p, 1.0 / p.sigma_p
+        # One (N_q, 7) @ (7, 3K) product gives, per pair (pose, contact):
+        #   S' = (s + beta_p/2) / gamma_p: the offset along f_hat from the plateau's centre,
+        #   s / sigma_p, and (|p^c|^2 - 2 p . p^c) / sigma_p^2 (|p|^2 added later).
+        M = np.zeros((7, 3 * K))
+        M[:3, :K] = f_hat.T * inv_g
+        M[6, :K] = (-s_pc + 0.5 * p.beta_p) * inv_g
+        M[:3, K : 2 * K] = f_hat.T * inv_s
+        M[6, K : 2 * K] = -s_pc * inv_s
+        M[:3, 2 * K :] = -2.0 * pc.T * inv_s**2
+        M[6, 2 * K :] = np.einsum("ij,ij->i", pc, pc) * inv_s**2
+        self.pos_mat = M
+        self.half_plateau = 0.5 * p.beta_p * inv_g
+        self.inv_sigma2 = inv_s**2
         self.w_pos = p.w1_p * has_f.astype(float)  # (K,)
         self.orientation = p.w1_o != 0.0 and bool(np.any(has_n))
         if self.orientation:
             q_c = rotvec_to_quat(np.array([c.rotvec for c in contacts]))
-            M = quat_conj_right_matrices(q_c)  # (4, 4, K)
-            # Dot of the relative rotation's vector part with v^c: also linear in q^q.
-            A = np.einsum("ajk,kj->ak", M[:, :3, :], v_c)  # (4, K)
-            self.rot_mat = np.ascontiguousarray(
-                np.concatenate([M.reshape(4, -1), A], axis=1)
-            )  # (4, 5K): x_1..x_K, y.., z.., w.., dot..
+            Mq = quat_conj_right_matrices(q_c)  # (4, 4, K)
+            # The dot of the relative rotation's vector part with v^c is linear in q^q too.
+            A = np.einsum("ajk,kj->ak", Mq[:, :3, :], v_c)  # (4, K)
+            # (4, 5K): x_1..x_K, y.., z.., w.., dot..
+            self.rot_mat = np.ascontiguousarray(np.concatenate([Mq.reshape(4, -1), A], axis=1))
             self.w_rot = p.w1_o * has_n.astype(float)  # (K,)
-            # The three logistics as 1/(1 + exp(c1 * value + c0)), one exp over (N_q, 3K).
-            K = len(contacts)
+            # h^v, h^psi, h^p as 1 / (1 + exp(scale * value + shift)) over one (N_q, 3K)
+            # block of values [theta, psi / 2, z_o / sigma_p].
             self.log_scale = np.concatenate(
-                [np.full(K, -p.a_v), np.full(K, p.a_psi), np.full(K, p.a_p)]
+                [np.full(K, -p.a_v), np.full(K, 2.0 * p.a_psi), np.full(K, p.a_p * p.sigma_p)]
             )
             self.log_shift = np.concatenate(
                 [
@@ -153,6 +188,8 @@ class CostFunction:
                     np.full(K, -p.a_p * p.b_p),
                 ]
             )
+            self._q = np.empty((p.n_q, 4))
+            self._vals = np.empty((p.n_q, 3 * K))
 
     # --- conversions ------------------------------------------------------------------
 
@@ -170,71 +207,106 @@ class CostFunction:
 
     def poses(self, z: Array) -> Array:
         """Evaluation poses x^q (N_q, 6) of free variables z."""
-        out: Array = self.C0 + self.B_int @ np.asarray(z, dtype=float).reshape(-1, 6)
+        out: Array = self.B @ self.unpack(z)
         return out
 
     # --- the objective ----------------------------------------------------------------
 
     def _g1(self, xq: Array) -> float:
-        """G1 of (8)-(10), (20) on evaluation poses xq (N_q, 6)."""
+        """G1 of (8)-(10), (20) on evaluation poses xq (N_q, 7), last column ones."""
         K = self.n_contacts
+        P = xq @ self.pos_mat  # (N_q, 3K)
+        Sc, Ss, d2n = P[:, :K], P[:, K : 2 * K], P[:, 2 * K :]
         pq = xq[:, :3]
-        prod = pq @ self.pos_mat  # (N_q, 2K)
-        s = prod[:, :K] - self.pc_dot_f  # offset along f_hat
-        d2 = np.einsum("ij,ij->i", pq, pq)[:, None] + prod[:, K:] + self.pc_sq  # |p^q - p^c|^2
-        np.maximum(d2, 0.0, out=d2)
-        rho2 = d2 - s * s
-        np.maximum(rho2, 0.0, out=rho2)
-        t = np.maximum(np.maximum(s, -self.params.beta_p - s), 0.0) * self.inv_gamma
-        t2 = np.minimum(t * t, _T2_CLIP)
-        g = np.exp(1.0 - 1.0 / (1.0 - t2) - rho2 * self.inv_sigma2) * self.w_pos  # (N_q, K)
+        d2n += (np.einsum("ij,ij->i", pq, pq) * self.inv_sigma2)[:, None]  # |d|^2 / sigma^2
+        np.maximum(d2n, 0.0, out=d2n)  # rounding can leave -1e-17
+        # Plateau bump: t = distance outside [-beta_p, 0] along f_hat, in units of gamma_p.
+        t = np.abs(Sc)
+        t -= self.half_plateau
+        np.maximum(t, 0.0, out=t)
+        t *= t
+        np.minimum(t, _T2_CLIP, out=t)
+        np.subtract(1.0, t, out=t)
+        np.reciprocal(t, out=t)
+        # exponent 1 - 1/(1 - t^2) - rho^2/sigma^2, rho^2 = |d|^2 - s^2
+        arg = Ss * Ss
+        arg += 1.0
+        arg -= d2n
+        arg -= t
+        np.maximum(arg, _EXP_FLOOR, out=arg)
+        g = np.exp(arg, out=arg)
+        g *= self.w_pos  # (N_q, K): w1^p g1^p
         if self.orientation:
-            qq = rotvec_to_quat(xq[:, 3:])  # (N_q, 4)
-            rel = qq @ self.rot_mat  # (N_q, 5K)
-            vx, vy, vz = rel[:, :K], rel[:, K : 2 * K], rel[:, 2 * K : 3 * K]
+            r = xq[:, 3:6]
+            a = np.sqrt(np.einsum("ij,ij->i", r, r))
+            h = 0.5 * a
+            q = self._q
+            # sin(a/2)/a loses nothing for small a; a == 0 only meets r == 0.
+            np.multiply(r, (np.sin(h) / np.maximum(a, 1e-300))[:, None], out=q[:, :3])
+            np.cos(h, out=q[:, 3])
+            rel = q @ self.rot_mat  # (N_q, 5K): q^q (x) conj(q^c), and its dot with v^c
+            vec2 = rel[:, : 3 * K] * rel[:, : 3 * K]
+            sv = np.sqrt(vec2[:, :K] + vec2[:, K : 2 * K] + vec2[:, 2 * K :])  # |vector part|
             w = rel[:, 3 * K : 4 * K]
-            dot = rel[:, 4 * K :]
-            sv = np.sqrt(vx * vx + vy * vy + vz * vz)
-            aw = np.abs(w)
-            psi = 2.0 * np.arctan2(sv, aw)
-            defined = psi >= AXIS_UNDEFINED_BELOW_RAD
-            cos_t = np.where(w < 0, -dot, dot) / np.where(defined, sv, 1.0)
-            theta = np.where(defined, np.arccos(np.clip(cos_t, -1.0, 1.0)), np.pi)
-            vals = np.concatenate([theta, psi, np.sqrt(d2)], axis=1)  # (N_q, 3K)
-            logi = 1.0 / (1.0 + np.exp(vals * self.log_scale + self.log_shift))
-            hv, hpsi, hp = logi[:, :K], logi[:, K : 2 * K], logi[:, 2 * K :]
-            g = g + hp * (hv + hpsi) * self.w_rot
+            vals = self._vals
+            half_psi = np.arctan2(sv, np.abs(w), out=vals[:, K : 2 * K])  # psi / 2
+            # cos theta between the axis sign(w) vec/|vec| and v^c; theta = pi (cos = -1)
+            # where psi is too small for an axis.
+            sv += 1e-300
+            np.copysign(sv, w, out=sv)
+            cos_t = rel[:, 4 * K :] / sv
+            np.putmask(cos_t, half_psi < 0.5 * AXIS_UNDEFINED_BELOW_RAD, -1.0)
+            np.maximum(cos_t, -1.0, out=cos_t)
+            np.minimum(cos_t, 1.0, out=cos_t)
+            np.arccos(cos_t, out=vals[:, :K])
+            np.sqrt(d2n, out=vals[:, 2 * K :])  # z_o / sigma_p
+            vals *= self.log_scale
+            vals += self.log_shift
+            np.exp(vals, out=vals)
+            vals += 1.0
+            np.reciprocal(vals, out=vals)
+            gr = vals[:, :K] + vals[:, K : 2 * K]  # h^v + h^psi
+            gr *= vals[:, 2 * K :]  # h^p
+            gr *= self.w_rot
+            g += gr
         return float(g.max(axis=1).sum())
 
     def terms(self, z: Array) -> tuple[float, float, float, float]:
-        """(G1, G2, G3, G4) at free variables z."""
-        Z = np.asarray(z, dtype=float).reshape(-1, 6)
-        xq = self.C0 + self.B_int @ Z
+        """(G1, G2, G3, G4) at free variables z, each straight from its equation."""
+        X = self.unpack(z)
+        xq = self.B @ X
         if self.g1_override is not None:
             g_1 = self.g1_override(xq)
         elif self.has_contacts:
-            g_1 = self._g1(xq)
+            g_1 = self._g1(self.B @ np.hstack([X, np.ones((X.shape[0], 1))]))
         else:
             g_1 = 0.0
-        w6 = self.w6
-        dz = Z - self.Z_init
-        g_2 = float(np.einsum("ij,ij->j", dz, dz) @ w6)  # (22)
-        dq = xq[1:] - xq[:-1]
-        g_3 = float(np.einsum("ij,ij->j", dq, dq) @ w6)  # (23)
-        full = np.vstack([self.start, Z, self.goal])
-        dc = full[1:] - full[:-1]
-        d = (dc * dc) @ w6  # (25)
+        W = np.diag(self.w6)
+        dz = X[1:-1] - self.Z_init
+        g_2 = float(np.einsum("ij,jk,ik->", dz, W, dz))  # (22)
+        dq = np.diff(xq, axis=0)
+        g_3 = float(np.einsum("ij,jk,ik->", dq, W, dq))  # (23)
+        dc = np.diff(X, axis=0)
+        d = np.einsum("ij,jk,ik->i", dc, W, dc)  # (25)
         g_4 = float(np.abs(d - d.mean()).sum())  # (24), (26)
         return g_1, g_2, g_3, g_4
 
     def __call__(self, z: Array) -> float:
-        a1, a2, a3, a4 = self.alpha
-        g_1, g_2, g_3, g_4 = self.terms(z)
-        return a1 * g_1 + a2 * g_2 + a3 * g_3 + a4 * g_4
-
-
-def g1_override_active(cf: CostFunction) -> bool:
-    return cf.g1_override is not None
+        """L(z) of (7); the hot path of the optimiser."""
+        X7 = self._X7
+        X7[1:-1, :6] = z.reshape(-1, 6)
+        if self.g1_override is not None:
+            g_1 = self.g1_override(self.B @ X7[:, :6])
+        elif self.has_contacts:
+            g_1 = self._g1(self.B @ X7)
+        else:
+            g_1 = 0.0
+        quad = float(z @ (self._H @ z + self._g)) + self._c  # alpha_2 G2 + alpha_3 G3
+        dx = self._Dz @ z
+        dx += self._d0
+        dx *= dx
+        g_4 = float(np.abs(dx @ self._Wc).sum())
+        return self.alpha[0] * g_1 + quad + self.alpha[3] * g_4
 
 
 def build_cost(

@@ -1,0 +1,145 @@
+"""``touchpath bench optimizer``: seconds per optimisation, fast kernel against a reference.
+
+Replays the stored contact histories in ``planner/bench_data/`` (recorded on the kinematic
+test executor; N = 3..8 control points, 1..20 contacts). For each it times one correction's
+optimisation (Nelder-Mead with the paper's budget and tolerances, per-kind simplex) with
+the fast objective of :mod:`planner.cost_kernel`, median over ``--repeats`` runs, and the
+same optimisation with the direct transcription :func:`planner.cost.reference_cost` (a new
+SciPy CubicSpline per evaluation, a Python loop over contacts, SciPy Rotation objects).
+
+Prints a table, or with ``--json`` the document
+``{"cases": [{"name", "n_ctrl", "n_contacts", "nfev", "cost", "seconds",
+"reference_seconds", "speedup", ...}], "median_seconds", ...}``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from planner.contact import contacts_from_json
+from planner.cost import reference_cost
+from planner.cost_kernel import build_cost
+from planner.optimizer import LeanNelderMead, Optimizer, ScipyNelderMead, initial_simplex
+from planner.params import preset
+
+Array = NDArray[np.float64]
+
+__all__ = ["BENCH_DATA", "add_arguments", "bench_case", "load_cases", "run"]
+
+BENCH_DATA = Path(__file__).resolve().parent / "bench_data"
+
+#: Targets of the planner-core issue, on the 2-core CI machine.
+TARGET_MEDIAN_SECONDS = 0.02
+TARGET_SPEEDUP = 10.0
+
+
+def load_cases(directory: Path = BENCH_DATA) -> list[dict[str, Any]]:
+    """The stored problems, sorted by name."""
+    return [json.loads(p.read_text()) for p in sorted(directory.glob("*.json"))]
+
+
+def _optimise(cost: Any, z0: Array, params: Any, optimizer: Optimizer) -> tuple[float, int, float]:
+    d = z0.size // 6
+    t0 = time.perf_counter()
+    res = optimizer.minimize(
+        cost,
+        initial_simplex(z0, params),
+        maxfev=params.maxfev_per_dof * d,
+        fatol=params.fatol,
+        xatol=params.xatol,
+    )
+    return time.perf_counter() - t0, res.nfev, res.fun
+
+
+def bench_case(
+    case: dict[str, Any], repeats: int = 5, reference_repeats: int = 1
+) -> dict[str, Any]:
+    """Time one stored optimisation; see the module docstring for the fields."""
+    params = preset(case["preset"], **case.get("overrides", {}))
+    X_init = np.array(case["X_init"], dtype=float)
+    X = np.array(case["X"], dtype=float)
+    contacts = contacts_from_json(case["contacts"])
+    cost = build_cost(X_init, contacts, params)
+    z0 = cost.pack(X)
+
+    runs = [_optimise(cost, z0, params, ScipyNelderMead()) for _ in range(repeats)]
+    lean = [_optimise(cost, z0, params, LeanNelderMead()) for _ in range(repeats)]
+
+    def reference(z: Array) -> float:
+        return reference_cost(cost.unpack(z), X_init, contacts, params)
+
+    ref = [_optimise(reference, z0, params, ScipyNelderMead()) for _ in range(reference_repeats)]
+    seconds = statistics.median(r[0] for r in runs)
+    ref_seconds = statistics.median(r[0] for r in ref)
+    return {
+        "name": case["name"],
+        "n_ctrl": int(X.shape[0]),
+        "n_contacts": len(contacts),
+        "nfev": runs[0][1],
+        "cost": runs[0][2],
+        "seconds": seconds,
+        "reference_seconds": ref_seconds,
+        "speedup": ref_seconds / seconds,
+        "lean_seconds": statistics.median(r[0] for r in lean),
+        "lean_nfev": lean[0][1],
+        "reference_nfev": ref[0][1],
+        "reference_cost": ref[0][2],
+        "us_per_evaluation": 1e6 * seconds / runs[0][1],
+    }
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """CLI options of ``touchpath bench optimizer``."""
+    parser.add_argument("--json", action="store_true", help="print the result as JSON")
+    parser.add_argument("--repeats", type=int, default=5, help="timed runs per case (median)")
+    parser.add_argument(
+        "--reference-repeats", type=int, default=1, help="timed reference runs per case"
+    )
+    parser.add_argument("--case", action="append", help="only these case names (repeatable)")
+    parser.add_argument(
+        "--data", type=Path, default=BENCH_DATA, help="directory of case files (*.json)"
+    )
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the benchmark; exit code 0 (the targets are reported, not enforced)."""
+    cases = load_cases(args.data)
+    if args.case:
+        cases = [c for c in cases if c["name"] in set(args.case)]
+    rows = [bench_case(c, max(1, args.repeats), max(1, args.reference_repeats)) for c in cases]
+    median_seconds = statistics.median(r["seconds"] for r in rows) if rows else float("nan")
+    doc = {
+        "cases": rows,
+        "median_seconds": median_seconds,
+        "median_lean_seconds": statistics.median(r["lean_seconds"] for r in rows)
+        if rows
+        else float("nan"),
+        "median_speedup": statistics.median(r["speedup"] for r in rows) if rows else float("nan"),
+        "target_median_seconds": TARGET_MEDIAN_SECONDS,
+        "target_speedup": TARGET_SPEEDUP,
+    }
+    if args.json:
+        print(json.dumps(doc, indent=2))
+        return 0
+    head = f"{'case':<14}{'N':>3}{'C':>4}{'nfev':>7}{'cost':>10}{'s/opt':>9}{'lean':>9}"
+    print(head + f"{'ref s':>9}{'speedup':>9}{'us/eval':>9}")
+    for r in rows:
+        print(
+            f"{r['name']:<14}{r['n_ctrl']:>3}{r['n_contacts']:>4}{r['nfev']:>7}{r['cost']:>10.3f}"
+            f"{r['seconds']:>9.4f}{r['lean_seconds']:>9.4f}{r['reference_seconds']:>9.3f}"
+            f"{r['speedup']:>9.1f}{r['us_per_evaluation']:>9.1f}"
+        )
+    print(
+        f"median seconds per optimisation {median_seconds:.4f} "
+        f"(target <= {TARGET_MEDIAN_SECONDS}), median speed-up {doc['median_speedup']:.1f} "
+        f"(target >= {TARGET_SPEEDUP})"
+    )
+    return 0
