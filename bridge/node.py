@@ -206,7 +206,7 @@ class ExecutorNode:
             return
         with self._lock:
             current = self._current
-            if current is None and self.require_planner and not self._watcher.beating:
+            if current is None and self.require_planner and not self._watcher.alive:
                 reason: str | None = REASON_NO_PLANNER
             elif current is not None:
                 reason = (
@@ -221,7 +221,7 @@ class ExecutorNode:
                 reason = None
                 # Without require_planner, a trajectory sent while no planner beats (manual
                 # driving) is not watched; one sent while a planner beats always is.
-                watched = self.require_planner or self._watcher.beating
+                watched = self.require_planner or self._watcher.alive
                 self._current = _Job(traj=traj, watched=watched)
                 self._jobs.put(self._current)
         if reason is not None:

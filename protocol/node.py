@@ -37,6 +37,8 @@ class Event:
     msg: Message | None
     query: zenoh.Query | None = None
     received: float = 0.0
+    error: str | None = None
+    """Why a query's payload was refused; :meth:`Inbox.get` answers such queries itself."""
 
 
 class Inbox:
@@ -84,9 +86,9 @@ class Inbox:
     ) -> Callable[[zenoh.Query], None]:
         """A queryable callback enqueuing each query with its decoded payload.
 
-        A query without payload gives ``msg=None`` (e.g. an ``info`` request). A malformed
-        payload is answered at once with ``reply_err`` carrying the reason (a reply error is
-        local and non-blocking) and not enqueued.
+        A query without payload gives ``msg=None`` (e.g. an ``info`` request). A query with a
+        malformed payload is enqueued with its ``error``, and :meth:`get` (on the node's
+        thread, not Zenoh's) answers it with a reply error carrying the reason.
         """
 
         def on_query(query: zenoh.Query) -> None:
@@ -96,10 +98,7 @@ class Inbox:
             except ProtocolError as exc:
                 self.dropped += 1
                 log.warning("refusing malformed %s query: %s", source, exc)
-                try:
-                    query.reply_err(str(exc).encode())
-                except Exception:
-                    log.exception("reply_err failed")
+                self._put(Event(source, None, query, time.monotonic(), error=str(exc)))
                 return
             except Exception:
                 self.dropped += 1
@@ -110,11 +109,24 @@ class Inbox:
         return on_query
 
     def get(self, timeout: float | None = None) -> Event | None:
-        """The next event, or None after ``timeout`` seconds."""
-        try:
-            return self.queue.get(timeout=timeout)
-        except queue.Empty:
-            return None
+        """The next event, or None after ``timeout`` seconds.
+
+        Queries refused by the callback are answered here with a reply error and skipped.
+        """
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            left = None if deadline is None else max(0.0, deadline - time.monotonic())
+            try:
+                event = self.queue.get(timeout=left)
+            except queue.Empty:
+                return None
+            if event.error is None or event.query is None:
+                return event
+            try:
+                event.query.reply_err(event.error.encode())
+                event.query.drop()
+            except Exception:
+                log.exception("reply_err failed")
 
 
 class Sequencer:

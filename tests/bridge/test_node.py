@@ -2,15 +2,23 @@
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 
 import pytest
 
 from bridge.client import ExecutorClient
 from bridge.mock import Box, KinematicMockExecutor
-from bridge.node import REASON_BUSY, REASON_HEARTBEAT, REASON_NO_PLANNER, ExecutorNode
-from protocol import ExecutorInfo, encode
+from bridge.node import (
+    REASON_BUSY,
+    REASON_HEARTBEAT,
+    REASON_NO_PLANNER,
+    REASON_SHUTDOWN,
+    ExecutorNode,
+)
+from protocol import CommandReply, ExecutorInfo, encode, keys
 from protocol.examples import straight_trajectory
+from protocol.node import query_one
 
 WALL = Box(lower=(0.45, -0.5, 0.0), upper=(0.6, 0.5, 1.0))
 
@@ -147,3 +155,27 @@ def test_state_streams_at_about_50_hz(serve: Serve) -> None:
     _node, client = serve(KinematicMockExecutor())
     first = client.latest_state().seq
     client.wait_state(lambda s: s.seq >= first + 10, 2.0)
+
+
+def test_malformed_command_query_gets_an_error_reply_naming_the_problem(serve: Serve) -> None:
+    """A command query with junk or no payload is answered with a reply error, not silence."""
+    _node, client = serve(KinematicMockExecutor())
+    with pytest.raises(TimeoutError, match="Command payload"):
+        query_one(client.session, keys.command("test"), None, CommandReply, 2.0)
+    replies = list(client.session.get(keys.command("test"), payload=b"\xc1junk", timeout=2.0))
+    assert len(replies) == 1 and replies[0].err is not None
+    assert b"msgpack" in replies[0].err.payload.to_bytes()
+    assert client.info().robot == "kinematic-mock"
+
+
+def test_close_during_execution_ends_it_with_fault_and_returns(serve: Serve) -> None:
+    """Closing the node mid-trajectory halts it, publishes a fault result, and returns."""
+    mock = KinematicMockExecutor(time_scale=1.0)
+    node, client = serve(mock)
+    client.send(straight_trajectory(trajectory_id="t-shutdown", speed_m_s=0.05))  # 2 s
+    client.wait_state(lambda s: s.mode == "executing", 5.0)
+    t0 = time.monotonic()
+    node.close()
+    assert time.monotonic() - t0 < 2.0
+    assert node.published[-1].outcome == "fault"
+    assert node.published[-1].reason == REASON_SHUTDOWN
