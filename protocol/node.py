@@ -75,7 +75,7 @@ class Inbox:
                 return
             except Exception:  # a callback must never raise into Zenoh
                 self.dropped += 1
-                log.exception("dropping %s on %s", source, sample.key_expr)
+                log.exception("dropping unreadable %s sample", source)
                 return
             self._put(Event(source, msg, None, time.monotonic()))
 
