@@ -18,24 +18,24 @@
   <worldbody>
     <light pos="0.3 -0.6 2.0" dir="0 0.3 -1" diffuse="0.6 0.6 0.6"/>
     <geom name="floor" type="plane" size="2 2 0.05" material="grid"/>
-    <!-- Inbound table, top at z = 0.35 m: the box starts 1.5 cm above it. -->
-    <body name="inbound_table" pos="0.40 -0.50 0">
-      <geom name="inbound_top" type="box" pos="0 0 0.335" size="0.18 0.16 0.015"
+    <!-- Inbound table, top at z = 0.40 m: the box starts 1.5 cm above it. -->
+    <body name="inbound_table" pos="0.38 -0.46 0">
+      <geom name="inbound_top" type="box" pos="0 0 0.385" size="0.18 0.16 0.015"
             rgba="0.45 0.5 0.58 1"/>
-      <geom name="inbound_base" type="box" pos="0 0 0.16" size="0.15 0.13 0.16"
+      <geom name="inbound_base" type="box" pos="0 0 0.185" size="0.15 0.13 0.185"
             rgba="0.35 0.38 0.42 1"/>
     </body>
-    <!-- Outbound conveyor, top at z = 0.15 m. -->
+    <!-- Outbound conveyor, top at z = 0.12 m. -->
     <body name="outbound_conveyor" pos="0.40 0.52 0">
-      <geom name="outbound_top" type="box" pos="0 0 0.135" size="0.20 0.20 0.015"
+      <geom name="outbound_top" type="box" pos="0 0 0.105" size="0.20 0.20 0.015"
             rgba="0.35 0.5 0.4 1"/>
-      <geom name="outbound_base" type="box" pos="0 0 0.06" size="0.17 0.17 0.06"
+      <geom name="outbound_base" type="box" pos="0 0 0.045" size="0.17 0.17 0.045"
             rgba="0.35 0.38 0.42 1"/>
     </body>
     <!-- Rail of the cart lane (visual only). -->
     <geom name="rail" type="box" pos="0.90 0 0.003" size="0.55 0.22 0.003" rgba="0.8 0.75 0.2 1"
           contype="0" conaffinity="0"/>
-    <!-- Cart, parked: deck 0.50 x 0.40 m, top at 0.21 m; load of empty boxes to 0.36 m;
+    <!-- Cart, parked: deck 0.50 x 0.40 m, top at 0.21 m; load of empty boxes to 0.31 m;
          push handle at the far end up to 0.90 m. -->
     <body name="cart" mocap="true" pos="1.10 0 0">
       <geom name="cart_deck" type="box" pos="0 0 0.19" size="0.25 0.20 0.02"
@@ -50,7 +50,7 @@
             quat="0.7071068 0.7071068 0 0" rgba="0.1 0.1 0.1 1"/>
       <geom name="cart_wheel_4" type="cylinder" pos="-0.19 -0.15 0.05" size="0.05 0.02"
             quat="0.7071068 0.7071068 0 0" rgba="0.1 0.1 0.1 1"/>
-      <geom name="cart_load" type="box" pos="-0.05 0 0.285" size="0.15 0.15 0.075"
+      <geom name="cart_load" type="box" pos="-0.05 0 0.26" size="0.15 0.15 0.05"
             rgba="0.85 0.65 0.3 1"/>
       <geom name="cart_post_1" type="cylinder" fromto="0.23 0.17 0.21 0.23 0.17 0.90"
             size="0.012" rgba="0.7 0.7 0.72 1"/>

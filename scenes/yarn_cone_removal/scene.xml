@@ -1,6 +1,6 @@
 <!-- Yarn cone removal (paper Fig. 7b): pull a yarn cone off an inclined peg of a creel and
      stand it upright on a tray. The cone (held object, task.json) is hollow: its bore (flats
-     at r = 0.028 m) slides over the peg (r = 0.018 m), so it leaves the peg only by moving
+     at r = 0.035 m) slides over the peg (r = 0.015 m), so it leaves the peg only by moving
      along the peg's axis, which rises 20 degrees towards the robot; rotating it while the
      bore is still on the peg jams it. Pegs to either side carry cones (solid stacked
      cylinders). World frame = robot base frame, z up, metres. Obstacles only; see
@@ -25,18 +25,27 @@
             rgba="0.55 0.45 0.35 1"/>
       <geom name="creel_foot" type="box" pos="0.06 0 -0.43" size="0.08 0.5 0.02"
             rgba="0.35 0.38 0.42 1"/>
-      <geom name="peg_target" type="cylinder" fromto="0.01 0.000 -0.003640 -0.131557 0.000 0.047883" size="0.018" rgba="0.6 0.6 0.62 1"/>
-      <geom name="peg_left" type="cylinder" fromto="0.01 0.300 -0.003640 -0.131557 0.300 0.047883" size="0.018" rgba="0.6 0.6 0.62 1"/>
-      <geom name="cone_left_0" type="cylinder" fromto="-0.037588 0.300 0.013681 -0.087704 0.300 0.031922" size="0.0775" rgba="0.85 0.3 0.3 1"/>
-      <geom name="cone_left_1" type="cylinder" fromto="-0.087704 0.300 0.031922 -0.137822 0.300 0.050163" size="0.0625" rgba="0.85 0.3 0.3 1"/>
-      <geom name="cone_left_2" type="cylinder" fromto="-0.137822 0.300 0.050163 -0.187939 0.300 0.068404" size="0.0475" rgba="0.85 0.3 0.3 1"/>
-      <geom name="peg_right" type="cylinder" fromto="0.01 -0.300 -0.003640 -0.131557 -0.300 0.047883" size="0.018" rgba="0.6 0.6 0.62 1"/>
-      <geom name="cone_right_0" type="cylinder" fromto="-0.037588 -0.300 0.013681 -0.087704 -0.300 0.031922" size="0.0775" rgba="0.85 0.3 0.3 1"/>
-      <geom name="cone_right_1" type="cylinder" fromto="-0.087704 -0.300 0.031922 -0.137822 -0.300 0.050163" size="0.0625" rgba="0.85 0.3 0.3 1"/>
-      <geom name="cone_right_2" type="cylinder" fromto="-0.137822 -0.300 0.050163 -0.187939 -0.300 0.068404" size="0.0475" rgba="0.85 0.3 0.3 1"/>
+      <geom name="peg_target" type="cylinder" fromto="0.01 0.000 -0.003640 -0.131557 0.000 0.047883"
+            size="0.015" rgba="0.6 0.6 0.62 1"/>
+      <geom name="peg_left" type="cylinder" fromto="0.01 0.300 -0.003640 -0.131557 0.300 0.047883"
+            size="0.015" rgba="0.6 0.6 0.62 1"/>
+      <geom name="cone_left_0" type="cylinder" fromto="-0.042286 0.300 0.015391 -0.092403 0.300 0.033632"
+            size="0.0917" rgba="0.85 0.3 0.3 1"/>
+      <geom name="cone_left_1" type="cylinder" fromto="-0.092403 0.300 0.033632 -0.142520 0.300 0.051873"
+            size="0.0750" rgba="0.85 0.3 0.3 1"/>
+      <geom name="cone_left_2" type="cylinder" fromto="-0.142520 0.300 0.051873 -0.192637 0.300 0.070114"
+            size="0.0583" rgba="0.85 0.3 0.3 1"/>
+      <geom name="peg_right" type="cylinder" fromto="0.01 -0.300 -0.003640 -0.131557 -0.300 0.047883"
+            size="0.015" rgba="0.6 0.6 0.62 1"/>
+      <geom name="cone_right_0" type="cylinder" fromto="-0.042286 -0.300 0.015391 -0.092403 -0.300 0.033632"
+            size="0.0917" rgba="0.85 0.3 0.3 1"/>
+      <geom name="cone_right_1" type="cylinder" fromto="-0.092403 -0.300 0.033632 -0.142520 -0.300 0.051873"
+            size="0.0750" rgba="0.85 0.3 0.3 1"/>
+      <geom name="cone_right_2" type="cylinder" fromto="-0.142520 -0.300 0.051873 -0.192637 -0.300 0.070114"
+            size="0.0583" rgba="0.85 0.3 0.3 1"/>
     </body>
     <!-- Tray the cone is stood on (top at z = 0.15 m). -->
-    <body name="tray" pos="0.44 -0.23 0.075">
+    <body name="tray" pos="0.46 -0.18 0.075">
       <geom name="tray" type="box" size="0.14 0.19 0.075" rgba="0.35 0.5 0.4 1"/>
     </body>
   </worldbody>

@@ -116,7 +116,7 @@ def test_yarn_cone_matches_its_generator():
     """The yarn cone in task.json is exactly scenes.shapes.hollow_cone_staves' output."""
     task = load_task("yarn_cone_removal")
     want = hollow_cone_staves(
-        radius_start=0.04, radius_end=0.085, length=0.16, bore_radius=0.028, z0=0.005
+        radius_start=0.05, radius_end=0.10, length=0.16, bore_radius=0.035, z0=0.005
     )
     assert len(task.held_object) == len(want) == 24
     for got, ref in zip(task.held_object, want, strict=True):
