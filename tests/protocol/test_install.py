@@ -38,8 +38,7 @@ def _uv() -> str:
 
 
 def test_base_install_imports_protocol_without_mujoco_or_scipy(tmp_path: Path) -> None:
-    """`uv pip install <repo>` (no extras) into a fresh venv: protocol and bridge import,
-    mujoco and scipy do not."""
+    """A fresh venv with the base install imports protocol and bridge, not mujoco/scipy."""
     uv = _uv()
     venv = tmp_path / "venv"
     env = {**os.environ, "UV_PYTHON_DOWNLOADS": "never", "VIRTUAL_ENV": str(venv)}

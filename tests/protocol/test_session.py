@@ -28,8 +28,7 @@ def _get(config: object, key: str) -> object:
 
 
 def test_default_config_is_loopback_peer_without_multicast() -> None:
-    """Default: peer mode, listen on the hub port and an ephemeral loopback port, connect to
-    the hub port, listen failure tolerated, multicast scouting off."""
+    """Default config: peer, loopback hub + ephemeral listen, connect to hub, no multicast."""
     config = make_config(port=17001)
     assert _get(config, "mode") == "peer"
     assert _get(config, "listen/endpoints") == ["tcp/127.0.0.1:17001", "tcp/127.0.0.1:0"]
@@ -136,8 +135,7 @@ def test_stop_handlers_turn_sigterm_into_an_event() -> None:
 
 
 def test_nodes_stay_linked_after_the_hub_port_owner_closes(port: int) -> None:
-    """Three default-config sessions mesh; the two left keep talking when the first one
-    (owner of the hub port) closes."""
+    """Two peers keep talking after the session owning the hub port closes."""
     owner = zenoh_open(make_config(port=port))
     with open_session(make_config(port=port)) as a, open_session(make_config(port=port)) as b:
         try:
