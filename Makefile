@@ -46,6 +46,14 @@ lint: setup
 	$(BIN)/ruff format --check .
 	$(BIN)/mypy
 
+# Both services of one cell in the foreground; Ctrl-C stops both.
+up: setup
+	$(BIN)/touchpath up --scene $(SCENE) --cell $(CELL)
+
+# From a fresh clone: set up, start both services, correct the three paper tasks, stop.
+demo: setup
+	$(BIN)/touchpath demo --out runs
+
 format: setup
 	$(BIN)/ruff check --fix .
 	$(BIN)/ruff format .

@@ -6,9 +6,9 @@ time on a worker thread against whichever executor serves the cell, and publishe
 It announces itself (liveliness ``alive/planner`` and a heartbeat the executor's watchdog
 listens to) and watches the executor's presence and heartbeat.
 
-By default the planner is the cell's hub: it listens on ``tcp/127.0.0.1:7447`` and the
-simulator, bridges and clients connect to it, so an executor may die and come back while the
-planner and its clients stay linked.
+By default the executor is the cell's hub (``tcp/127.0.0.1:7447``, see ``protocol.session``)
+and the planner connects to it; Zenoh re-links within a few seconds when an executor comes
+back, and gossip links the planner and its clients directly, so they stay linked meanwhile.
 """
 
 from __future__ import annotations
@@ -174,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
     logging.basicConfig(level=args.log_level, format="%(asctime)s planner %(message)s")
     stop = install_stop_handlers()
     store_path = args.store or default_store_path()
-    with open_session(config_from_args(args, hub=True)) as session:
+    with open_session(config_from_args(args, hub=False)) as session:
         node = PlannerNode(session, args.cell, store_path, stop)
         try:
             node.serve()

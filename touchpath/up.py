@@ -1,0 +1,33 @@
+"""`touchpath up` (what `make up` runs): the simulator server and the planner service of one
+cell in the foreground, as two processes; Ctrl-C stops both cleanly."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from protocol.session import install_stop_handlers
+from touchpath.services import start_cell, supervise
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Flags of `touchpath up`."""
+    parser.add_argument("--scene", default="part_extraction", help="scene the simulator loads")
+    parser.add_argument("--cell", default="cell1", help="robot cell name")
+    parser.add_argument("--port", type=int, default=7447, help="loopback port of the cell hub")
+    parser.add_argument("--store", type=Path, default=None, help="run store file")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Start both services and wait for Ctrl-C or for one of them to exit."""
+    stop = install_stop_handlers()
+    services = start_cell(scene=args.scene, cell=args.cell, port=args.port, store=args.store)
+    print(
+        f"touchpath up: simulator (scene {args.scene}) and planner on cell {args.cell}, "
+        f"port {args.port}; Ctrl-C stops both",
+        file=sys.stderr,
+    )
+    code = supervise(services, stop)
+    print("touchpath up: stopped", file=sys.stderr)
+    return code
