@@ -1,15 +1,20 @@
 """The fast objective: L of (7) over the free variables, every constant precomputed.
 
-Same maths as :mod:`planner.cost` (held to it at 1e-9 by a test), arranged for speed:
+Same maths as :mod:`planner.cost` (held to it at 1e-9 by a test), arranged for speed; one
+evaluation is a fixed sequence of about fifty NumPy operations on (K, N_q) arrays, with no
+Python loop and no SciPy object:
 
-* the path is ``C0 + B_int @ Z`` with the fixed start and goal folded into ``C0``;
-* offsets along each contact's force, and squared distances to each contact, are two small
-  matrix products ``P @ F^T`` and ``P @ Pc^T`` over all (pose, contact) pairs;
-* the relative rotation ``q^q (x) conj(q^c)`` is linear in q^q, so one (N_q, 4) @ (4, 5 N_c)
-  product gives, for every pair, the four quaternion components and the dot product of the
-  rotation-vector part with the moment axis;
+* the evaluation poses are ``X^T @ B^T`` with a row of ones appended to X^T (the cardinal
+  functions sum to one), which carries every per-contact constant through the products;
+* one (3K, 7) @ (7, N_q) product gives, for every (contact, pose) pair, the offset along the
+  force from the plateau's centre, s / sigma_p and the cross term of |p^q - p^c|^2;
+* the relative rotation ``q^q (x) conj(q^c)`` is linear in q^q, so one (5K, 4) @ (4, N_q)
+  product gives its four components and its vector part's dot with the moment axis;
 * the plateau bump and the across-force Gaussian share one ``exp``; the three logistics
-  (h^v, h^psi, h^p) share another.
+  (h^v, h^psi, h^p) share another;
+* arrays are contact-major, so the max over contacts (9) is a reduction over rows;
+* alpha_2 G2 + alpha_3 G3 is a quadratic form in z, precomputed; G4 is one product of the
+  squared control-point increments with a centring matrix.
 """
 
 from __future__ import annotations
@@ -107,8 +112,11 @@ class CostFunction:
         # Control points with a column of ones: the cardinal functions sum to one, so the
         # evaluation poses get a ones column too, which carries every constant offset below
         # through the same matrix products.
-        self._X7 = np.ones((n, 7))
-        self._X7[0, :6], self._X7[-1, :6] = self.start, self.goal
+        # Everything per pair (contact, pose) is laid out contact-major, (K, N_q), so the max
+        # over contacts (9) reduces over rows, which NumPy does with contiguous vector ops.
+        self._BT = np.ascontiguousarray(self.B.T)  # (N, N_q)
+        self._X7T = np.ones((7, n))  # control points transposed, plus the ones row
+        self._X7T[:6, 0], self._X7T[:6, -1] = self.start, self.goal
         self.w6 = np.array([params.w_p] * 3 + [params.w_o] * 3)  # diag of W (21)
         self.alpha = params.alpha
         self.g1_override = g1_override
@@ -153,7 +161,7 @@ class CostFunction:
         v_c = np.where(has_n[:, None], n / np.where(has_n, nn, 1.0)[:, None], 0.0)
         s_pc = np.einsum("ij,ij->i", pc, f_hat)  # p^c . f_hat
         inv_g, inv_s = 1.0 / p.gamma_p, 1.0 / p.sigma_p
-        # One (N_q, 7) @ (7, 3K) product gives, per pair (pose, contact):
+        # One (3K, 7) @ (7, N_q) product gives, per pair (contact, pose):
         #   S' = (s + beta_p/2) / gamma_p: the offset along f_hat from the plateau's centre,
         #   s / sigma_p, and (|p^c|^2 - 2 p . p^c) / sigma_p^2 (|p|^2 added later).
         M = np.zeros((7, 3 * K))
@@ -163,10 +171,10 @@ class CostFunction:
         M[6, K : 2 * K] = -s_pc * inv_s
         M[:3, 2 * K :] = -2.0 * pc.T * inv_s**2
         M[6, 2 * K :] = np.einsum("ij,ij->i", pc, pc) * inv_s**2
-        self.pos_mat = M
+        self.pos_mat = np.ascontiguousarray(M.T)  # (3K, 7)
         self.half_plateau = 0.5 * p.beta_p * inv_g
         self.inv_sigma2 = inv_s**2
-        self.w_pos = p.w1_p * has_f.astype(float)  # (K,)
+        self.w_pos = (p.w1_p * has_f.astype(float))[:, None]  # (K, 1)
         self.orientation = p.w1_o != 0.0 and bool(np.any(has_n))
         if self.orientation:
             q_c = rotvec_to_quat(np.array([c.rotvec for c in contacts]))
@@ -174,22 +182,23 @@ class CostFunction:
             # The dot of the relative rotation's vector part with v^c is linear in q^q too.
             A = np.einsum("ajk,kj->ak", Mq[:, :3, :], v_c)  # (4, K)
             # (4, 5K): x_1..x_K, y.., z.., w.., dot..
-            self.rot_mat = np.ascontiguousarray(np.concatenate([Mq.reshape(4, -1), A], axis=1))
-            self.w_rot = p.w1_o * has_n.astype(float)  # (K,)
-            # h^v, h^psi, h^p as 1 / (1 + exp(scale * value + shift)) over one (N_q, 3K)
+            rot = np.concatenate([Mq.reshape(4, -1), A], axis=1)
+            self.rot_mat = np.ascontiguousarray(rot.T)  # (5K, 4)
+            self.w_rot = (p.w1_o * has_n.astype(float))[:, None]  # (K, 1)
+            # h^v, h^psi, h^p as 1 / (1 + exp(scale * value + shift)) over one (3K, N_q)
             # block of values [theta, psi / 2, z_o / sigma_p].
             self.log_scale = np.concatenate(
                 [np.full(K, -p.a_v), np.full(K, 2.0 * p.a_psi), np.full(K, p.a_p * p.sigma_p)]
-            )
+            )[:, None]
             self.log_shift = np.concatenate(
                 [
                     np.full(K, p.a_v * p.b_v),
                     np.full(K, -p.a_psi * p.b_psi),
                     np.full(K, -p.a_p * p.b_p),
                 ]
-            )
-            self._q = np.empty((p.n_q, 4))
-            self._vals = np.empty((p.n_q, 3 * K))
+            )[:, None]
+            self._q = np.empty((4, p.n_q))
+            self._vals = np.empty((3 * K, p.n_q))
 
     # --- conversions ------------------------------------------------------------------
 
@@ -212,13 +221,13 @@ class CostFunction:
 
     # --- the objective ----------------------------------------------------------------
 
-    def _g1(self, xq: Array) -> float:
-        """G1 of (8)-(10), (20) on evaluation poses xq (N_q, 7), last column ones."""
+    def _g1(self, xqT: Array) -> float:
+        """G1 of (8)-(10), (20) on evaluation poses xqT (7, N_q), transposed, last row ones."""
         K = self.n_contacts
-        P = xq @ self.pos_mat  # (N_q, 3K)
-        Sc, Ss, d2n = P[:, :K], P[:, K : 2 * K], P[:, 2 * K :]
-        pq = xq[:, :3]
-        d2n += (np.einsum("ij,ij->i", pq, pq) * self.inv_sigma2)[:, None]  # |d|^2 / sigma^2
+        P = self.pos_mat @ xqT  # (3K, N_q)
+        Sc, Ss, d2n = P[:K], P[K : 2 * K], P[2 * K :]
+        pq = xqT[:3]
+        d2n += np.einsum("ij,ij->j", pq, pq) * self.inv_sigma2  # |d|^2 / sigma^2
         np.maximum(d2n, 0.0, out=d2n)  # rounding can leave -1e-17
         # Plateau bump: t = distance outside [-beta_p, 0] along f_hat, in units of gamma_p.
         t = np.abs(Sc)
@@ -235,41 +244,43 @@ class CostFunction:
         arg -= t
         np.maximum(arg, _EXP_FLOOR, out=arg)
         g = np.exp(arg, out=arg)
-        g *= self.w_pos  # (N_q, K): w1^p g1^p
+        g *= self.w_pos  # (K, N_q): w1^p g1^p
         if self.orientation:
-            r = xq[:, 3:6]
-            a = np.sqrt(np.einsum("ij,ij->i", r, r))
+            r = xqT[3:6]
+            a = np.sqrt(np.einsum("ij,ij->j", r, r))
             h = 0.5 * a
             q = self._q
             # sin(a/2)/a loses nothing for small a; a == 0 only meets r == 0.
-            np.multiply(r, (np.sin(h) / np.maximum(a, 1e-300))[:, None], out=q[:, :3])
-            np.cos(h, out=q[:, 3])
-            rel = q @ self.rot_mat  # (N_q, 5K): q^q (x) conj(q^c), and its dot with v^c
-            vec2 = rel[:, : 3 * K] * rel[:, : 3 * K]
-            sv = np.sqrt(vec2[:, :K] + vec2[:, K : 2 * K] + vec2[:, 2 * K :])  # |vector part|
-            w = rel[:, 3 * K : 4 * K]
+            np.multiply(r, np.sin(h) / np.maximum(a, 1e-300), out=q[:3])
+            np.cos(h, out=q[3])
+            rel = self.rot_mat @ q  # (5K, N_q): q^q (x) conj(q^c), and its dot with v^c
+            vec2 = rel[: 3 * K] * rel[: 3 * K]
+            sv = vec2[:K] + vec2[K : 2 * K]
+            sv += vec2[2 * K :]
+            np.sqrt(sv, out=sv)  # |vector part|
+            w = rel[3 * K : 4 * K]
             vals = self._vals
-            half_psi = np.arctan2(sv, np.abs(w), out=vals[:, K : 2 * K])  # psi / 2
+            half_psi = np.arctan2(sv, np.abs(w), out=vals[K : 2 * K])  # psi / 2
             # cos theta between the axis sign(w) vec/|vec| and v^c; theta = pi (cos = -1)
             # where psi is too small for an axis.
             sv += 1e-300
             np.copysign(sv, w, out=sv)
-            cos_t = rel[:, 4 * K :] / sv
+            cos_t = rel[4 * K :] / sv
             np.putmask(cos_t, half_psi < 0.5 * AXIS_UNDEFINED_BELOW_RAD, -1.0)
             np.maximum(cos_t, -1.0, out=cos_t)
             np.minimum(cos_t, 1.0, out=cos_t)
-            np.arccos(cos_t, out=vals[:, :K])
-            np.sqrt(d2n, out=vals[:, 2 * K :])  # z_o / sigma_p
+            np.arccos(cos_t, out=vals[:K])
+            np.sqrt(d2n, out=vals[2 * K :])  # z_o / sigma_p
             vals *= self.log_scale
             vals += self.log_shift
             np.exp(vals, out=vals)
             vals += 1.0
             np.reciprocal(vals, out=vals)
-            gr = vals[:, :K] + vals[:, K : 2 * K]  # h^v + h^psi
-            gr *= vals[:, 2 * K :]  # h^p
+            gr = vals[:K] + vals[K : 2 * K]  # h^v + h^psi
+            gr *= vals[2 * K :]  # h^p
             gr *= self.w_rot
             g += gr
-        return float(g.max(axis=1).sum())
+        return float(g.max(axis=0).sum())
 
     def terms(self, z: Array) -> tuple[float, float, float, float]:
         """(G1, G2, G3, G4) at free variables z, each straight from its equation."""
@@ -278,7 +289,7 @@ class CostFunction:
         if self.g1_override is not None:
             g_1 = self.g1_override(xq)
         elif self.has_contacts:
-            g_1 = self._g1(self.B @ np.hstack([X, np.ones((X.shape[0], 1))]))
+            g_1 = self._g1(np.vstack([X.T, np.ones((1, X.shape[0]))]) @ self._BT)
         else:
             g_1 = 0.0
         W = np.diag(self.w6)
@@ -293,12 +304,12 @@ class CostFunction:
 
     def __call__(self, z: Array) -> float:
         """L(z) of (7); the hot path of the optimiser."""
-        X7 = self._X7
-        X7[1:-1, :6] = z.reshape(-1, 6)
+        X7T = self._X7T
+        X7T[:6, 1:-1] = z.reshape(-1, 6).T
         if self.g1_override is not None:
-            g_1 = self.g1_override(self.B @ X7[:, :6])
+            g_1 = self.g1_override(self.B @ X7T[:6].T)
         elif self.has_contacts:
-            g_1 = self._g1(self.B @ X7)
+            g_1 = self._g1(X7T @ self._BT)
         else:
             g_1 = 0.0
         quad = float(z @ (self._H @ z + self._g)) + self._c  # alpha_2 G2 + alpha_3 G3
