@@ -140,3 +140,24 @@ def test_the_moving_cart_is_what_blocks_the_taught_box_path():
     parked = task.model_copy(update={"dynamics": None})
     parked._task_dir = task.task_dir
     assert kinematic_sweep(parked, poses, seed=0).first_contact == -1
+
+
+def test_tcp_trigger_measures_from_the_tcp_site():
+    """With trigger_from = "tcp" the distance is from the arm's TCP site to the cart's geoms."""
+    task = load_task("part_box_unloading")
+    tcp_task = task.model_copy(
+        update={"dynamics": task.dynamics.model_copy(update={"trigger_from": "tcp"})}
+    )
+    tcp_task._task_dir = task.task_dir
+    arm = build_model(tcp_task, 0)
+    data = mujoco.MjData(arm.model)
+    dyn = SceneDynamics(arm.model, tcp_task, data)
+    mujoco.mj_forward(arm.model, data)
+    far = dyn.distance(arm.model, data)
+    # Put the cart so the TCP is level with its deck (centre z 0.19, half-width 0.20 m in the
+    # cart frame), 0.1 m beside its side face: the deck is then the nearest cart geom.
+    tcp = data.site_xpos[arm.tcp_site].copy()
+    data.mocap_pos[dyn.mocap] = tcp - np.array([0.0, 0.20 + 0.1, 0.19])
+    mujoco.mj_forward(arm.model, data)
+    assert far > tcp_task.dynamics.trigger_distance_m
+    assert dyn.distance(arm.model, data) == pytest.approx(0.1, abs=1e-6)

@@ -135,3 +135,12 @@ def test_importing_scenes_needs_neither_mujoco_nor_scipy():
     )
     root = Path(__file__).resolve().parents[2]
     subprocess.run([sys.executable, "-c", code], check=True, cwd=root)
+
+
+@pytest.mark.parametrize("name", sorted(PAPER))
+def test_params_name_a_planner_preset(name):
+    """Each task's params names a Table 1 preset the planner defines, overrides applied cleanly."""
+    params = pytest.importorskip("planner.params")
+    task = load_task(name)
+    assert task.params in params.preset_names()
+    params.preset(task.params, **task.param_overrides)
