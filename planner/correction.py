@@ -17,7 +17,7 @@ from planner.contact import Contact
 from planner.cost_kernel import CostFunction, build_cost
 from planner.errors import PlannerError
 from planner.insertion import decide_insertion, insert_control_point
-from planner.optimizer import Optimizer, ScipyNelderMead, initial_simplex
+from planner.optimizer import Optimizer, initial_simplex, make_optimizer
 from planner.params import MethodParams
 
 Array = NDArray[np.float64]
@@ -92,7 +92,7 @@ def correct(
     cost = build_method_cost(X_init, contacts, params, method, ik)
     z0 = cost.pack(X)
     d = X.shape[0] - 2
-    opt = optimizer if optimizer is not None else ScipyNelderMead()
+    opt = optimizer if optimizer is not None else make_optimizer(params)
     res = opt.minimize(
         cost,
         initial_simplex(z0, params),

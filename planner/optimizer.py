@@ -35,6 +35,7 @@ __all__ = [
     "Optimizer",
     "ScipyNelderMead",
     "initial_simplex",
+    "make_optimizer",
     "matlab_simplex",
     "per_kind_simplex",
 ]
@@ -142,7 +143,9 @@ class LeanNelderMead:
         xatol: float,
     ) -> OptimResult:
         """Minimise ``fun`` from ``simplex`` (n+1, n)."""
-        rho, chi, psi, sigma = 1.0, 2.0, 0.5, 0.5
+        # SciPy's adaptive=False coefficients; rho = 1 is used in the simplified forms below.
+        chi, psi, sigma = 2.0, 0.5, 0.5
+        rho = 1.0
         sim = np.array(simplex, dtype=float)  # (n+1, n)
         n = sim.shape[1]
         fsim = np.full(n + 1, np.inf)
@@ -165,15 +168,16 @@ class LeanNelderMead:
         converged = False
         while calls[0] < maxfev:
             try:
-                if (
-                    np.max(np.abs(sim[1:] - sim[0])) <= xatol
-                    and np.max(np.abs(fsim[0] - fsim[1:])) <= fatol
-                ):
+                # SciPy tests max|x_i - x_0| <= xatol and max|f_0 - f_i| <= fatol. With fsim
+                # sorted the second is f_n - f_0 <= fatol (also for inf and nan), a scalar
+                # test, so it goes first; the outcome is the same.
+                if fsim[-1] - fsim[0] <= fatol and np.max(np.abs(sim[1:] - sim[0])) <= xatol:
                     converged = True
                     break
-                xbar = sim[:-1].sum(axis=0) / n
+                xbar = np.add.reduce(sim[:-1], 0) / n
                 worst = sim[-1]
-                xr = (1 + rho) * xbar - rho * worst
+                # rho = 1: (1 + rho) xbar - rho x_n = 2 xbar - x_n, bit for bit.
+                xr = 2.0 * xbar - worst
                 fxr = f(xr)
                 shrink = False
                 if fxr < fsim[0]:
@@ -209,3 +213,8 @@ class LeanNelderMead:
             ind = np.argsort(fsim)
             sim, fsim = sim[ind], fsim[ind]
         return OptimResult(sim[0].copy(), float(np.min(fsim)), calls[0], nit, converged)
+
+
+def make_optimizer(params: MethodParams) -> Optimizer:
+    """The optimiser ``params.optimizer`` names ("scipy", the default, or "lean")."""
+    return LeanNelderMead() if params.optimizer == "lean" else ScipyNelderMead()

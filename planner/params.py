@@ -23,6 +23,7 @@ from planner.errors import PlannerError
 __all__ = ["PRESETS", "MethodParams", "preset", "preset_names"]
 
 SimplexKind = Literal["per_kind", "matlab"]
+OptimizerKind = Literal["scipy", "lean"]
 
 
 @dataclass(frozen=True)
@@ -52,6 +53,9 @@ class MethodParams:
     fatol: float = 1e-4
     xatol: float = 1e-4
     simplex: SimplexKind = "per_kind"
+    # "scipy": scipy.optimize.minimize(method="Nelder-Mead"); "lean": the same algorithm
+    # step for step with less overhead (planner.optimizer.LeanNelderMead).
+    optimizer: OptimizerKind = "scipy"
     step_position_m: float = 0.05
     step_orientation_rad: float = 0.3
     # Baseline (5.2): width of the joint-space Gaussian (29).
@@ -85,6 +89,8 @@ class MethodParams:
             raise PlannerError(f"maxfev_per_dof must be an integer >= 1, got {self.maxfev_per_dof}")
         if self.simplex not in ("per_kind", "matlab"):
             raise PlannerError(f"simplex must be 'per_kind' or 'matlab', got {self.simplex!r}")
+        if self.optimizer not in ("scipy", "lean"):
+            raise PlannerError(f"optimizer must be 'scipy' or 'lean', got {self.optimizer!r}")
 
     def replace(self, **changes: Any) -> MethodParams:
         """A copy with some fields changed (validated again); unknown names are an error."""

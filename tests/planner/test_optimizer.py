@@ -91,3 +91,13 @@ def test_moment_makes_the_via_point_turn_about_its_axis_only_with_per_kind_steps
         assert r[2] / psi > 0.95  # about +z, the moment's axis
     else:
         assert psi < 0.01
+
+
+def test_lean_optimizer_is_chosen_by_parameter_and_gives_the_same_correction() -> None:
+    """params.optimizer = "lean" runs LeanNelderMead, with the same corrected X as SciPy's."""
+    X = _line(4)
+    c = Contact(np.r_[0.2, 0, 0.3, 0, 0, 0], [-10, 0, 0, 0, 0, 1.0])
+    a = correct(X, X, [c], preset("part_extraction"))
+    b = correct(X, X, [c], preset("part_extraction", optimizer="lean"))
+    np.testing.assert_array_equal(a.X, b.X)
+    assert a.nfev == b.nfev
