@@ -21,7 +21,7 @@ from bridge.node import REASON_NO_PLANNER
 from protocol import keys
 from protocol.codec import decode, encode
 from protocol.liveliness import PeerWatcher, Presence
-from protocol.messages import ExecutorInfo, Result, Trajectory
+from protocol.messages import ExecutorInfo, ExecutorState, Result, Trajectory
 from protocol.node import query_one, reliable_publisher
 from protocol.session import make_config, open_session
 from scenes.task import load_task
@@ -139,3 +139,68 @@ def test_sim_server_passes_the_bridge_conformance_suite():
     failed = [c for c in checks if not c.passed]
     assert not failed, failed
     assert len(checks) == 8
+
+
+@pytest.mark.integration
+def test_sim_server_stops_motion_when_the_planner_heartbeat_stops():
+    """A realtime motion is halted as a fault once the planner's heartbeat goes silent."""
+    port = _free_port()
+    with (
+        _sim_server(port, "--realtime", "--planner-timeout", "0.5"),
+        open_session(make_config(hub=False, port=port)) as session,
+    ):
+        results: queue.Queue[Result] = queue.Queue()
+        sub = session.declare_subscriber(
+            keys.result(CELL), lambda s: results.put(decode(s.payload.to_bytes(), Result))
+        )
+        states: queue.Queue[ExecutorState] = queue.Queue()
+        state_sub = session.declare_subscriber(
+            keys.state(CELL), lambda s: states.put(decode(s.payload.to_bytes(), ExecutorState))
+        )
+        planner = Presence(session, CELL, "planner")
+        watcher = PeerWatcher(session, CELL, "executor")
+        try:
+            assert watcher.wait_alive(60.0), "simulator never came alive"
+            # A 4 s path (0.2 m at 0.05 m/s) from the current TCP pose.
+            start = states.get(timeout=10.0).tcp_pose
+            poses = np.repeat([start], 41, axis=0)
+            poses[:, 1] -= np.linspace(0.0, 0.2, 41)
+            traj = Trajectory(
+                trajectory_id="hb-1",
+                run_id="hb",
+                attempt=1,
+                reference_quat_xyzw=[0.0, 0.0, 0.0, 1.0],
+                poses=poses,
+                times=np.linspace(0.0, 4.0, 41),
+                control_points=poses[[0, -1]],
+                max_tcp_speed_m_s=0.1,
+                contact_force_threshold_n=20.0,
+            )
+            pub = reliable_publisher(session, keys.trajectory(CELL))
+            deadline = time.monotonic() + 30.0
+            executing = False
+            while not executing and time.monotonic() < deadline:
+                # Sent again until it runs: it is refused (uncached) until the executor has
+                # heard our heartbeat.
+                pub.put(encode(traj))
+                look_until = time.monotonic() + 1.0
+                while not executing and time.monotonic() < look_until:
+                    with contextlib.suppress(queue.Empty):
+                        executing = states.get(timeout=0.5).mode == "executing"
+                with contextlib.suppress(queue.Empty):
+                    refused = results.get_nowait()
+                    assert refused.outcome == "rejected", refused
+            assert executing, "the trajectory never started"
+            planner.close()  # the planner goes silent mid-motion
+            result = results.get(timeout=10.0)
+            while result.outcome == "rejected":  # refusals from before the heartbeat was heard
+                result = results.get(timeout=10.0)
+            pub.undeclare()
+        finally:
+            watcher.close()
+            planner.close()
+            state_sub.undeclare()
+            sub.undeclare()
+    assert result.outcome == "fault" and result.homing == "none"
+    assert "heartbeat" in result.reason
+    assert result.distance_m < 0.19
