@@ -44,6 +44,7 @@ __all__ = [
     "CartDynamics",
     "HeldGeom",
     "PaperFigures",
+    "PaperNoiseFigures",
     "Perturbation",
     "TaskError",
     "TaskSpec",
@@ -145,14 +146,25 @@ class CartDynamics(_Strict):
     speed_m_s: float = Field(gt=0.0, le=2.0)
 
 
+class PaperNoiseFigures(_Strict):
+    """Table 3: the task under wrench noise N(0, noise_sigma), ten trials, 20 attempts at most."""
+
+    corrections_mean: float = Field(ge=0.0)
+    corrections_sd: float | None = Field(default=None, ge=0.0)
+    success_ratio: float = Field(ge=0.0, le=1.0)
+    final_length_m: float | None = Field(default=None, gt=0.0)
+    final_length_sd_m: float | None = Field(default=None, ge=0.0)
+
+
 class PaperFigures(_Strict):
-    """The paper's numbers for this task (Table 2), to compare a run against."""
+    """The paper's numbers for this task (Table 2, and Table 3 under ``noise``)."""
 
     initial_length_m: float = Field(gt=0.0)
     corrections_mean: float = Field(ge=0.0)
     final_length_m: float | None = Field(default=None, gt=0.0)
     corrections_sd: float | None = Field(default=None, ge=0.0)
     final_length_sd_m: float | None = Field(default=None, ge=0.0)
+    noise: PaperNoiseFigures | None = None
 
 
 class TaskSpec(_Strict):

@@ -43,6 +43,7 @@ def test_every_task_file_loads_and_matches_the_paper(name):
     assert task.paper.initial_length_m == length
     assert task.paper.corrections_mean == corrections
     assert task.noise_sigma == sigma
+    assert task.paper.final_length_m is not None and task.paper.noise is not None
     assert task.max_attempts == 20
     assert len(task.control_points) >= 3  # at least one via point for the optimiser to move
     assert scene_xml_path(name).is_file() and scene_xml_path(task) == task.scene_xml_path()
