@@ -33,13 +33,16 @@ _CONTACT_TYPES = (
     mujoco.mjtConstraint.mjCNSTR_CONTACT_ELLIPTIC,
 )
 _NOISE_BLOCK = 4096  # noise samples drawn at a time
+# The noise draws from its own stream of the trial seed, independent of the scene's
+# perturbation (which uses default_rng(seed) itself).
+_NOISE_STREAM = 2
 
 
 class WrenchSensor:
     """Joint-torque based TCP wrench of an :class:`ArmModel`, with optional seeded noise.
 
     ``noise_sigma`` is the standard deviation (N for forces, N m for moments) of the Gaussian
-    noise on each component; ``seed`` seeds its Generator.
+    noise on each component; ``seed`` (the trial seed) seeds its Generator.
     """
 
     def __init__(self, arm: ArmModel, noise_sigma: float = 0.0, seed: int = 0) -> None:
@@ -48,7 +51,7 @@ class WrenchSensor:
         self.arm = arm
         self.model = arm.model
         self.noise_sigma = float(noise_sigma)
-        self.rng = np.random.default_rng(seed)
+        self.rng = np.random.default_rng([seed, _NOISE_STREAM])
         self._noise = np.zeros((0, 6))  # (block, 6) drawn noise
         self._f2: list[float] = []  # (block,) |f|^2 of each noise row
         self._next = 0
