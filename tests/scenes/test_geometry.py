@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from scenes.task import list_scenes, load_task
+from simulator.arm import PAPER_DH, dh_fk
 from simulator.ik import IKSolver
 from simulator.model import build_model
 from simulator.pose import absolute_rotations, quat_xyzw_to_matrix
@@ -45,7 +46,8 @@ def test_start_and_goal_poses_are_collision_free(name):
 
 @pytest.mark.parametrize("name", SCENES)
 def test_taught_and_clearing_paths_are_reachable(name):
-    """The simulator's IK follows both paths from the task's seed joints without a branch flip."""
+    """The simulator's IK follows both paths from the task's seed joints without a branch flip,
+    keeping the wrist away from its singularity (|q5| > 0.25 rad) and the elbow up."""
     task = load_task(name)
     solver = IKSolver(build_model(task, 0))
     R_ref = quat_xyzw_to_matrix(np.asarray(task.reference_quat_xyzw))
@@ -55,6 +57,13 @@ def test_taught_and_clearing_paths_are_reachable(name):
             poses[:, :3], absolute_rotations(poses[:, 3:], R_ref), np.array(task.ik_seed_joints_rad)
         )
         assert res.ok, res.reason
+        assert np.min(np.abs(res.q[:, 4])) > 0.25
+        # Elbow up: the elbow (DH frame 2) lies above the shoulder-wrist line (frames 1, 4).
+        for q in res.q[::10]:
+            shoulder, elbow, wrist = (dh_fk(q[:k], PAPER_DH[:k])[:3, 3] for k in (1, 2, 4))
+            axis = (wrist - shoulder) / np.linalg.norm(wrist - shoulder)
+            e = elbow - shoulder
+            assert (e - (e @ axis) * axis)[2] > 0.05
 
 
 @pytest.mark.parametrize("name", SCENES)
