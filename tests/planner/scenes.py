@@ -35,3 +35,29 @@ def slot_scene(ik: object = None) -> tuple[Array, KinematicExecutor]:
     ]
     ex = KinematicExecutor(walls, box_points([0.04, 0.4, 0.08], 0.02), ik=ik)  # type: ignore[arg-type]
     return straight_path([0.0, 0.35, 0.8]), ex
+
+
+#: Tool pointing down (180 degrees about x), the reference orientation of the arm scenes.
+TOOL_DOWN_XYZW = (1.0, 0.0, 0.0, 0.0)
+
+
+def slot_scene_for_arm(ik: object = None) -> tuple[Array, KinematicExecutor]:
+    """The slot scene moved into the paper arm's workspace (0.4 m to the side, centred on
+    the base, 0.4 m up) with the tool pointing down."""
+    off = np.array([-0.4, 0.5, 0.1])
+    gap = 0.14
+
+    def box(lo: tuple[float, float, float], hi: tuple[float, float, float]) -> Box:
+        a, b = np.add(lo, off), np.add(hi, off)
+        return Box((a[0], a[1], a[2]), (b[0], b[1], b[2]))
+
+    walls = [box((0.28, -0.6, -0.3), (0.32, -gap, 0.6)), box((0.34, gap, -0.3), (0.38, 0.6, 0.6))]
+    X0 = straight_path([0.0, 0.35, 0.8])
+    X0[:, :3] += off
+    ex = KinematicExecutor(
+        walls,
+        box_points([0.04, 0.4, 0.08], 0.02),
+        reference_quat_xyzw=TOOL_DOWN_XYZW,
+        ik=ik,  # type: ignore[arg-type]
+    )
+    return X0, ex

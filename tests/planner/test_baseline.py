@@ -8,10 +8,11 @@ import pytest
 from planner.baseline import JointSpaceG1, g1_hat
 from planner.contact import Contact
 from planner.correction import correct
+from planner.dh_ik import DHArm, PathIK
 from planner.errors import PlannerError
 from planner.loop import run_correction_loop
 from planner.params import preset
-from tests.planner.scenes import slot_scene
+from tests.planner.scenes import TOOL_DOWN_XYZW, slot_scene, slot_scene_for_arm
 
 
 def cartesian_ik(poses: np.ndarray) -> np.ndarray:
@@ -60,3 +61,24 @@ def test_baseline_fails_the_slot_within_10_attempts_where_the_proposed_method_pa
     X0, executor = slot_scene(ik=cartesian_ik)
     proposed = run_correction_loop(X0, params, executor, max_attempts=20)
     assert proposed.reached
+
+
+@pytest.mark.slow
+def test_baseline_with_the_paper_arms_ik_fails_the_slot_where_the_proposed_method_passes() -> None:
+    """With joint angles from damped-least-squares IK of the Table A1 arm, the baseline
+    still has not passed the slot after 10 attempts; the proposed method passes it."""
+    X0, _ = slot_scene_for_arm()
+    arm = DHArm(reference_quat_xyzw=TOOL_DOWN_XYZW)
+    rng = np.random.default_rng(0)
+    seed = next(
+        r.q[0]
+        for r in (arm.solve(X0[:1], rng.uniform(-2.5, 2.5, 6)) for _ in range(500))
+        if r.ok[0]
+    )
+    ik = PathIK(arm, seed)
+    params = preset("part_extraction")
+    X0, executor = slot_scene_for_arm(ik=ik)
+    base = run_correction_loop(X0, params, executor, method="baseline", ik=ik, max_attempts=10)
+    assert not base.reached and base.corrections == 10
+    X0, executor = slot_scene_for_arm(ik=ik)
+    assert run_correction_loop(X0, params, executor, max_attempts=20).reached
