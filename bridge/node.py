@@ -52,6 +52,8 @@ class _Job:
     stop_reason: str | None = None
     watched: bool = True
     """The planner watchdog applies (a planner heartbeat was required or present at start)."""
+    waiting_until: float | None = None
+    """Monotonic deadline while the trajectory waits for a first planner heartbeat, s."""
     done: threading.Event = field(default_factory=threading.Event)
 
 
@@ -149,6 +151,7 @@ class ExecutorNode:
         self._jobs.put(None)
         for thread in self._threads:
             thread.join(timeout=5.0)
+        self._check_waiting()  # a trajectory still waiting for the planner gets its refusal
         for entity in self._entities:
             entity.undeclare()  # type: ignore[attr-defined]
         self._watcher.close()
@@ -180,6 +183,7 @@ class ExecutorNode:
             try:
                 if event is not None:
                     self._handle(event)
+                self._check_waiting()
                 self._watchdog()
             except Exception:  # keep serving whatever one message did
                 log.exception("executor node: error handling %s", event.source if event else "tick")
@@ -206,28 +210,45 @@ class ExecutorNode:
             return
         with self._lock:
             current = self._current
-            if current is None and self.require_planner and not self._watcher.alive:
-                reason: str | None = REASON_NO_PLANNER
-            elif current is not None:
-                reason = (
-                    None
-                    if current.traj is not None and current.traj.trajectory_id == tid
-                    else REASON_BUSY
-                )
-                if reason is None:
+            if current is not None:
+                if current.traj is not None and current.traj.trajectory_id == tid:
                     log.info("trajectory %s is running: ignoring the resend", tid)
                     return
+                reason: str | None = REASON_BUSY
             else:
                 reason = None
                 # Without require_planner, a trajectory sent while no planner beats (manual
                 # driving) is not watched; one sent while a planner beats always is.
-                watched = self.require_planner or self._watcher.alive
-                self._current = _Job(traj=traj, watched=watched)
-                self._jobs.put(self._current)
+                alive = self._watcher.alive
+                job = _Job(traj=traj, watched=self.require_planner or alive)
+                self._current = job
+                if self.require_planner and not alive:
+                    # A planner that has just come up may not have been heard yet: give it
+                    # one heartbeat timeout before refusing (see _check_waiting).
+                    job.waiting_until = time.monotonic() + self.planner_timeout_s
+                else:
+                    self._jobs.put(job)
         if reason is not None:
             # Not cached: the same id may be resent once the executor is free / planner back.
             log.warning("rejecting trajectory %s: %s", tid, reason)
             self._publish(self._reject(traj, reason))
+
+    def _check_waiting(self) -> None:
+        """Start the trajectory waiting for the planner once it is heard, or refuse it."""
+        with self._lock:
+            job = self._current
+            if job is None or job.waiting_until is None or job.traj is None:
+                return
+            if job.stop_reason is None and self._watcher.alive:
+                job.waiting_until = None
+                self._jobs.put(job)
+                return
+            if job.stop_reason is None and time.monotonic() < job.waiting_until:
+                return
+            self._current = None
+            reason = job.stop_reason or REASON_NO_PLANNER
+        log.warning("rejecting trajectory %s: %s", job.traj.trajectory_id, reason)
+        self._publish(self._reject(job.traj, reason))
 
     def _on_command(self, cmd: Command, query: zenoh.Query) -> None:
         if cmd.action == "stop":
@@ -252,6 +273,8 @@ class ExecutorNode:
             job = self._current
         if job is None or job.traj is None or job.stop_reason is not None or not job.watched:
             return
+        if job.waiting_until is not None:
+            return  # not moving yet
         # Token gone (planner exited or killed) or heartbeat silent (planner frozen).
         if not (self._watcher.present and self._watcher.beating):
             log.error("planner gone or silent > %.2f s: stopping the arm", self.planner_timeout_s)

@@ -18,6 +18,7 @@ from bridge.node import (
 )
 from protocol import CommandReply, ExecutorInfo, encode, keys
 from protocol.examples import straight_trajectory
+from protocol.liveliness import Presence
 from protocol.node import query_one
 
 WALL = Box(lower=(0.45, -0.5, 0.0), upper=(0.6, 0.5, 1.0))
@@ -89,6 +90,15 @@ def test_watchdog_faults_at_once_when_planner_goes(serve: Serve) -> None:
     client.presence.close()
     result = client.wait_result("t-gone", 1.5)
     assert result.outcome == "fault" and result.reason == REASON_HEARTBEAT
+
+
+def test_trajectory_waits_briefly_for_a_planner_not_yet_heard(serve: Serve) -> None:
+    """A trajectory that arrives just before the planner's first heartbeat still runs."""
+    mock = KinematicMockExecutor()
+    _node, client = serve(mock, heartbeat=False)
+    client.send(straight_trajectory(trajectory_id="t-early"))
+    with Presence(client.session, "test", "planner"):
+        assert client.wait_result("t-early").outcome == "reached"
 
 
 def test_without_require_planner_unwatched_trajectories_run(serve: Serve) -> None:
