@@ -32,7 +32,8 @@ METHODS: tuple[str, ...] = ("proposed", "baseline")
 class CorrectionReport:
     """What one correction did. X, X_init (N', 6): control points after optimisation and
     insertion; cost_* are L of (7) at the start point and at the optimum (before insertion);
-    insert_index is the new point's row in X when ``inserted``."""
+    insert_index is the new point's row in X when ``inserted`` (for a two-point path, the
+    midpoint added before optimising, unless 4.5 then inserts another)."""
 
     X: Array
     X_init: Array
@@ -86,9 +87,11 @@ def correct(
     X_init = np.array(X_init, dtype=float)
     if X.shape != X_init.shape or X.ndim != 2 or X.shape[1] != 6:
         raise PlannerError(f"X and X_init must both be (N, 6), got {X.shape}, {X_init.shape}")
+    inserted, index, e_max = False, None, 0.0
     if X.shape[0] == 2:
         X = np.vstack([X[0], 0.5 * (X[0] + X[1]), X[1]])
         X_init = np.vstack([X_init[0], 0.5 * (X_init[0] + X_init[1]), X_init[1]])
+        inserted, index = True, 1
     cost = build_method_cost(X_init, contacts, params, method, ik)
     z0 = cost.pack(X)
     d = X.shape[0] - 2
@@ -102,7 +105,6 @@ def correct(
     )
     cost_before = float(cost(z0))
     X_new = cost.unpack(res.x)
-    inserted, index, e_max = False, None, 0.0
     if params.insertion:
         decision = decide_insertion(X_new, contacts, params)
         e_max = decision.e_max
