@@ -183,6 +183,14 @@ class IKSolver:
             q = np.where(self.full_turn, wrapped, q)
         return np.clip(q, self.lower, self.upper)
 
+    def _singularity_note(self, q: np.ndarray, below: float = 0.05) -> str:
+        # A path that runs into a singular configuration is the usual cause of a failure
+        # right next to solved samples; say so, it tells the planner what to avoid.
+        sigma = float(np.linalg.svd(self.jacobian(q), compute_uv=False)[-1])
+        if sigma >= below:
+            return ""
+        return f" (near a singularity: smallest Jacobian singular value {sigma:.2g})"
+
     def solve_path(
         self,
         positions: np.ndarray,
@@ -212,11 +220,14 @@ class IKSolver:
             if not res.ok:
                 why = (
                     f"IK failed at sample {k}: residual {res.pos_err:.3g} m, {res.rot_err:.3g} rad"
+                    + self._singularity_note(res.q)
                 )
                 return PathIKResult(out[:k], False, k, res.pos_err, res.rot_err, why)
             if k > 0 and float(np.max(np.abs(res.q - q_prev))) > max_jump:
                 jump = float(np.max(np.abs(res.q - q_prev)))
-                why = f"IK branch jump of {jump:.3g} rad at sample {k}"
+                why = f"IK branch jump of {jump:.3g} rad at sample {k}" + self._singularity_note(
+                    q_prev
+                )
                 return PathIKResult(out[:k], False, k, res.pos_err, res.rot_err, why)
             out[k] = res.q
             q_prev = res.q
