@@ -8,8 +8,9 @@ world, z up; metres, seconds):
   ``N(0, sigma_m)`` per listed axis, drawn from ``rng`` (build_model passes
   ``np.random.default_rng(seed)``). No-op when the task has no perturbation.
 * ``apply_perturbation(spec_or_model, task, seed)``: the same draw from ``default_rng(seed)``,
-  on a spec (before compile) or on a compiled ``MjModel`` (``body_pos``; for a mocap body also
-  its rest position, so ``mj_resetData`` keeps it). Same seed -> same placement.
+  on a spec (before compile) or on a compiled ``MjModel`` (``body_pos``, which for a mocap body
+  is where ``mj_resetData`` puts it: reset existing MjData afterwards). Same seed -> same
+  placement. Returns the offsets.
 * ``make_dynamics(model, task, rng=None) -> SceneDynamics | None``: after compiling; None when
   the task has no ``dynamics``. The executor then calls ``dyn.step(model, data)`` once per
   physics tick, before ``mj_step``, and ``dyn.reset(model, data)`` whenever it resets the scene
@@ -52,7 +53,6 @@ __all__ = [
 
 HELD_BODY = "held_object"  # body name simulator.arm gives the TCP-frame object body
 TCP_SITE = "tcp"
-_AXES = {"x": 0, "y": 1, "z": 2}
 
 
 def perturbation_offsets(task: TaskSpec, rng: np.random.Generator) -> dict[str, np.ndarray]:
