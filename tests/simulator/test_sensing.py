@@ -1,5 +1,6 @@
 """Tests of simulator.sensing: the TCP wrench estimated from contact joint torques."""
 
+import mujoco
 import numpy as np
 
 from simulator.ik import IKSolver
@@ -81,3 +82,30 @@ def test_no_contact_gives_zero_wrench():
     assert sim.data.nefc > 0
     assert not sim.sensor.external_torques(sim.data).any()
     assert not sim.sensor.true_wrench(sim.data).any()
+
+
+def test_joint_torque_wrench_equals_summed_contact_forces():
+    """pinv(J^T) J_c^T f_c equals the contact forces on the object summed about the TCP."""
+    held = Primitive("box", (0.02, 0.2, 0.02), (0.0, 0.0, 0.02))
+    block = Primitive("box", (0.05, 0.03, 0.05), (0.5, 0.15, 0.2))
+    arm = build_model(held_geoms=[held], obstacles=[block])
+    sim, ik = ArmSim(arm), IKSolver(arm)
+    p, R = ik.fk(Q_DOWN)
+    sim.set_joints(Q_DOWN)
+    target = ik.solve(p - np.array([0.0, 0.0, 0.01]), R, Q_DOWN)
+    for k in range(300):
+        sim.step(Q_DOWN + min(1.0, k / 200) * (target.q - Q_DOWN), np.zeros(6))
+    m, d = arm.model, sim.data
+    assert d.ncon > 0
+    tcp = d.site_xpos[arm.tcp_site]
+    expected = np.zeros(6)
+    local = np.zeros(6)
+    for i in range(d.ncon):
+        c = d.contact[i]
+        mujoco.mj_contactForce(m, d, i, local)
+        force = c.frame.reshape(3, 3).T @ local[:3]  # world frame, acting on geom2
+        sign = 1.0 if c.geom2 in arm.held_geoms else -1.0
+        expected[:3] += sign * force
+        expected[3:] += np.cross(c.pos - tcp, sign * force)
+    tol = 1e-6 * np.abs(expected).max()
+    np.testing.assert_allclose(sim.sensor.true_wrench(d), expected, atol=tol)
