@@ -77,7 +77,8 @@ class KinematicMockExecutor(Executor):
 
     ``points_tcp`` (K, 3): the held object's points in the TCP frame, m. ``time_scale``: 1.0
     paces motion in real time, 0.0 runs as fast as possible. ``workspace``: (lower, upper)
-    corners of the allowed TCP box, m. Homing retraces the executed samples backwards.
+    corners of the allowed TCP box, m. Homing retraces the executed samples backwards
+    (instantly, whatever ``time_scale``, so tests wait only for the forward motion).
     """
 
     def __init__(

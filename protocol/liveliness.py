@@ -152,10 +152,17 @@ class PeerWatcher:
         except ProtocolError as exc:
             log.warning("ignoring malformed heartbeat of %s: %s", self.role, exc)
             return
+        except Exception:  # never raise into Zenoh
+            log.exception("ignoring unreadable heartbeat of %s", self.role)
+            return
         self._raw.put(("beat", time.monotonic()))
 
     def _on_token(self, sample: zenoh.Sample) -> None:
-        kind = "put" if sample.kind == zenoh.SampleKind.PUT else "delete"
+        try:
+            kind = "put" if sample.kind == zenoh.SampleKind.PUT else "delete"
+        except Exception:
+            log.exception("ignoring unreadable liveliness sample of %s", self.role)
+            return
         self._raw.put((kind, time.monotonic()))
 
     # --- watcher thread ---
