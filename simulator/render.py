@@ -40,7 +40,7 @@ from scipy.spatial.transform import Rotation
 
 from scenes.task import TaskSpec, load_task
 
-__all__ = ["CAMERAS", "Camera", "render_image", "render_scene", "write_png"]
+__all__ = ["CAMERAS", "Camera", "render_image", "render_scene", "scene_model", "write_png"]
 
 
 class Camera(NamedTuple):
@@ -186,6 +186,19 @@ def _move_to_end(model: mujoco.MjModel, data: mujoco.MjData, task: TaskSpec) -> 
         mujoco.mj_forward(model, data)
 
 
+def scene_model(
+    task: TaskSpec, seed: int = 0, *, with_arm: bool = True, moved: bool = False
+) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """Model and data of the seeded scene posed for a picture: the arm at the start pose (IK),
+    or, without the arm or when IK fails, the held object alone there; the cart parked, or at
+    the end of its travel with ``moved``."""
+    posed = _posed_arm(task, seed) if with_arm else None
+    model, data = posed if posed is not None else _object_only(task, seed)
+    if moved and task.dynamics is not None:
+        _move_to_end(model, data, task)
+    return model, data
+
+
 def _contact_items(contacts: Any) -> list[tuple[np.ndarray, np.ndarray]]:
     items = []
     for c in contacts or ():
@@ -232,10 +245,7 @@ def render_image(
     if width < 16 or height < 16:
         raise ValueError(f"image size {width} x {height} too small (16 px minimum)")
     task = task if isinstance(task, TaskSpec) else load_task(task)
-    posed = _posed_arm(task, seed) if with_arm else None
-    model, data = posed if posed is not None else _object_only(task, seed)
-    if moved and task.dynamics is not None:
-        _move_to_end(model, data, task)
+    model, data = scene_model(task, seed, with_arm=with_arm, moved=moved)
     paths: list[tuple[np.ndarray, Sequence[float]]] = []
     if path_poses is not None:
         paths.append((np.atleast_2d(np.asarray(path_poses, dtype=float)), PATH_RGBA))

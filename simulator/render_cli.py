@@ -70,7 +70,7 @@ def _has_display() -> bool:
     return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
 
 
-def _viewer(task: Any, seed: int) -> int:
+def _viewer(task: Any, seed: int, moved: bool) -> int:
     if not _has_display():
         print(
             "touchpath render: --viewer needs a display (no DISPLAY or WAYLAND_DISPLAY set); "
@@ -78,21 +78,17 @@ def _viewer(task: Any, seed: int) -> int:
             file=sys.stderr,
         )
         return 2
-    if os.environ.get("MUJOCO_GL", "glfw") not in ("glfw", ""):
-        print(
-            f"touchpath render: --viewer needs MUJOCO_GL=glfw (it is {os.environ['MUJOCO_GL']})",
-            file=sys.stderr,
-        )
-        return 2
     import mujoco.viewer
 
-    from simulator.model import build_model
+    from simulator.render import scene_model
 
-    arm = build_model(task, seed)
-    data = mujoco.MjData(arm.model)
-    if task.ik_seed_joints_rad:
-        data.qpos[arm.qpos_adr] = task.ik_seed_joints_rad
-    mujoco.viewer.launch(arm.model, data)
+    model, data = scene_model(task, seed, moved=moved)
+    try:
+        mujoco.viewer.launch(model, data)
+    except Exception as exc:  # the viewer's GL set-up errors are not typed
+        backend = os.environ.get("MUJOCO_GL", "(unset)")
+        print(f"touchpath render: viewer failed (MUJOCO_GL={backend}): {exc}", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -106,7 +102,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"touchpath render: {exc}", file=sys.stderr)
         return 2
     if args.viewer:
-        return _viewer(task, args.seed)
+        return _viewer(task, args.seed, args.moved)
     if args.out is None:
         print("touchpath render: --out FILE.png is required (or --viewer)", file=sys.stderr)
         return 2
