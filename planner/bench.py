@@ -46,9 +46,12 @@ def load_cases(directory: Path = BENCH_DATA) -> list[dict[str, Any]]:
     return [json.loads(p.read_text()) for p in sorted(directory.glob("*.json"))]
 
 
-def _optimise(cost: Any, z0: Array, params: Any, optimizer: Optimizer) -> tuple[float, int, float]:
+def _optimise(
+    cost: Any, z0: Array, params: Any, optimizer: Optimizer
+) -> tuple[float, int, float, float]:
+    """(wall seconds, nfev, final cost, CPU seconds of this process) of one optimisation."""
     d = z0.size // 6
-    t0 = time.perf_counter()
+    c0, t0 = time.process_time(), time.perf_counter()
     res = optimizer.minimize(
         cost,
         initial_simplex(z0, params),
@@ -56,7 +59,7 @@ def _optimise(cost: Any, z0: Array, params: Any, optimizer: Optimizer) -> tuple[
         fatol=params.fatol,
         xatol=params.xatol,
     )
-    return time.perf_counter() - t0, res.nfev, res.fun
+    return time.perf_counter() - t0, res.nfev, res.fun, time.process_time() - c0
 
 
 def bench_case(
@@ -93,6 +96,10 @@ def bench_case(
         "reference_nfev": ref[0][1],
         "reference_cost": ref[0][2],
         "us_per_evaluation": 1e6 * seconds / runs[0][1],
+        # CPU time of this process: on a shared machine the wall time also counts waiting.
+        "cpu_seconds": statistics.median(r[3] for r in runs),
+        "lean_cpu_seconds": statistics.median(r[3] for r in lean),
+        "reference_cpu_seconds": statistics.median(r[3] for r in ref),
     }
 
 
@@ -123,6 +130,12 @@ def run(args: argparse.Namespace) -> int:
         if rows
         else float("nan"),
         "median_speedup": statistics.median(r["speedup"] for r in rows) if rows else float("nan"),
+        "median_cpu_seconds": statistics.median(r["cpu_seconds"] for r in rows)
+        if rows
+        else float("nan"),
+        "median_lean_cpu_seconds": statistics.median(r["lean_cpu_seconds"] for r in rows)
+        if rows
+        else float("nan"),
         "target_median_seconds": TARGET_MEDIAN_SECONDS,
         "target_speedup": TARGET_SPEEDUP,
     }
@@ -137,6 +150,10 @@ def run(args: argparse.Namespace) -> int:
             f"{r['seconds']:>9.4f}{r['lean_seconds']:>9.4f}{r['reference_seconds']:>9.3f}"
             f"{r['speedup']:>9.1f}{r['us_per_evaluation']:>9.1f}"
         )
+    print(
+        f"median CPU seconds per optimisation {doc['median_cpu_seconds']:.4f} "
+        f"(lean Nelder-Mead {doc['median_lean_cpu_seconds']:.4f})"
+    )
     print(
         f"median seconds per optimisation {median_seconds:.4f} "
         f"(target <= {TARGET_MEDIAN_SECONDS}), median speed-up {doc['median_speedup']:.1f} "
