@@ -18,16 +18,18 @@ from typing import Any
 
 import zenoh
 
+from planner.topology import client_config
 from protocol import keys
 from protocol.codec import decode, encode
 from protocol.errors import ProtocolError
 from protocol.liveliness import PeerWatcher
 from protocol.messages import JobEvent, JobReply, JobRequest
-from protocol.session import add_session_arguments, config_from_args, open_session
+from protocol.session import add_session_arguments, open_session
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_REQUEST, EXIT_NO_PEER, EXIT_PLANNER_LOST = 0, 1, 2, 3, 4
-PRESENCE_TIMEOUT_S = 2.0
-"""How long the client waits for a planner and an executor before saying they are missing."""
+PRESENCE_TIMEOUT_S = 1.8
+"""How long the client waits, in all, for a planner and an executor before saying one is missing
+(the promise to the user is an answer within 2 s)."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -90,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
     if (args.task is None) == (args.resume is None):
         _say("touchpath run: give a TASK, or --resume RUN_ID (not both)")
         return EXIT_BAD_REQUEST
-    with open_session(config_from_args(args, hub=False)) as session:
+    with open_session(client_config(args)) as session:
         return _run(session, args)
 
 
@@ -108,10 +110,12 @@ def _run(session: zenoh.Session, args: argparse.Namespace) -> int:
 
     sub = session.declare_subscriber(keys.planner_events_all(cell), on_event)
     try:
+        _say(f"looking for the planner and the executor on cell {cell!r}")
+        deadline = time.monotonic() + PRESENCE_TIMEOUT_S
         if not planner.wait_alive(PRESENCE_TIMEOUT_S):
             _say(f"touchpath run: no planner on cell {cell!r} (start one: touchpath planner)")
             return EXIT_NO_PEER
-        if not executor.wait_alive(PRESENCE_TIMEOUT_S):
+        if not executor.wait_alive(max(0.0, deadline - time.monotonic())):
             _say(
                 f"touchpath run: no executor on cell {cell!r} (start the simulator with "
                 "`touchpath sim --scene NAME` or a hardware bridge)"
@@ -119,15 +123,13 @@ def _run(session: zenoh.Session, args: argparse.Namespace) -> int:
             return EXIT_NO_PEER
         request = JobRequest(
             sender="client",
-            task=args.task or "",
+            task=args.task or "resume",
             method=args.method,
             seed=args.seed,
             noise_sigma=args.noise,
             max_attempts=args.max_attempts,
             resume_run_id=args.resume,
         )
-        if args.resume:
-            request = request.model_copy(update={"task": "resume"})
         reply = _submit(session, cell, request)
         if reply is None:
             _say("touchpath run: the planner did not answer the job request")

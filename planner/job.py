@@ -158,6 +158,7 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
         state = LoopState.from_dict(stored) if stored is not None else None
         if state is not None:
             progress.step = len(ctx.store.states(ctx.run_id))
+            progress.n_contacts = len(state.contacts)
             progress.notify(
                 "info", f"resuming at attempt {state.attempt}, {len(state.contacts)} contacts"
             )
@@ -171,7 +172,7 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
             reference_quat_xyzw=list(task.reference_quat_xyzw),
             tcp_speed_m_s=task.tcp_speed_m_s,
             contact_force_threshold_n=task.contact_force_threshold_n,
-            scene=SceneSetup(task.name, request.seed, noise),
+            scene=SceneSetup(request.task, request.seed, noise),
             notify=progress.notify,
             stop=ctx.stop,
         )

@@ -44,6 +44,9 @@ class ExecutorLink(Protocol):
     def wait_result(self, trajectory_id: str, timeout_s: float) -> Result | None:
         """The result for ``trajectory_id`` if it arrives within ``timeout_s``, else None."""
 
+    def forget(self, trajectory_id: str) -> None:
+        """Drop a received result, so that a re-sent trajectory's new answer is awaited."""
+
     def executor_status(self) -> str:
         """``present``, ``gone`` (no liveliness token) or ``silent`` (heartbeat stale)."""
 
@@ -52,6 +55,11 @@ class ExecutorLink(Protocol):
 
     def info(self, timeout_s: float) -> ExecutorInfo | None:
         """The executor's info, or None when nobody answered in time."""
+
+
+TRANSIENT_REJECTIONS = ("busy", "no planner heartbeat")
+"""Rejection reasons that mean "not now" (docs/protocol.md): the executor did not cache them,
+and the same trajectory id is re-sent once it can take it."""
 
 
 class ExecutorRefusedError(PlannerError):
@@ -227,9 +235,17 @@ class RemoteFollower:
                 # The executor went away mid-attempt: a new one needs the scene again.
                 self.mark_unconfigured()
                 continue
+            if result.outcome == "rejected" and result.reason in TRANSIENT_REJECTIONS:
+                self.link.forget(traj.trajectory_id)
+                if time.monotonic() > deadline:
+                    raise ExecutorRefusedError(f"executor kept answering {result.reason!r}")
+                if self.stop.wait(0.2):
+                    raise RunStoppedError("planner stopping while the executor is not ready")
+                continue
             if result.outcome == "fault" and faults < 2:
                 faults += 1
                 self._say("info", f"executor fault, retrying the attempt: {result.reason}")
+                self.link.forget(traj.trajectory_id)
                 self.mark_unconfigured()
                 continue
             return result

@@ -65,6 +65,11 @@ class ZenohExecutorLink:
                 self._cond.wait(left)
             return self._results[trajectory_id]
 
+    def forget(self, trajectory_id: str) -> None:
+        """Drop the result received for ``trajectory_id`` (before re-sending it)."""
+        with self._cond:
+            self._results.pop(trajectory_id, None)
+
     def executor_status(self) -> str:
         """``present``, ``gone`` (no liveliness token) or ``silent`` (no recent heartbeat)."""
         if not self.watcher.present:

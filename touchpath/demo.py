@@ -14,8 +14,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from planner.topology import client_config
 from protocol.liveliness import PeerWatcher
-from protocol.session import make_config, open_session
+from protocol.session import open_session
 from touchpath.services import start_cell, stop_all, touchpath_argv
 
 PAPER_TASKS = ("part_box_unloading", "yarn_cone_removal", "part_extraction")
@@ -40,11 +41,13 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def wait_for_cell(cell: str, port: int, timeout_s: float) -> list[str]:
-    """Wait until the planner and the executor are alive; returns the roles still missing."""
-    config = make_config(hub=False, port=port)
-    with open_session(config) as session:
-        watchers = [PeerWatcher(session, cell, role) for role in ("executor", "planner")]
+def wait_for_cell(
+    cell: str, port: int, timeout_s: float, roles: tuple[str, ...] = ("executor", "planner")
+) -> list[str]:
+    """Wait until every role in ``roles`` is alive; returns the roles still missing."""
+    args = argparse.Namespace(cell=cell, port=port, listen=None, connect=None, zenoh_config=None)
+    with open_session(client_config(args)) as session:
+        watchers = [PeerWatcher(session, cell, role) for role in roles]
         try:
             return [w.role for w in watchers if not w.wait_alive(timeout_s)]
         finally:
@@ -63,6 +66,7 @@ def run_task(task: str, args: argparse.Namespace, port: int) -> dict[str, Any]:
     if not lines:
         return {"task": task, "success": False, "error": f"client exited {proc.returncode}"}
     summary: dict[str, Any] = json.loads(lines[-1])
+    summary.setdefault("task", task)
     return summary
 
 

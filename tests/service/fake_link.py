@@ -25,6 +25,9 @@ class InProcessLink:
     def wait_result(self, trajectory_id: str, timeout_s: float) -> Result | None:
         return self.results.get(trajectory_id)
 
+    def forget(self, trajectory_id: str) -> None:
+        self.results.pop(trajectory_id, None)
+
     def executor_status(self) -> str:
         return self.status
 
