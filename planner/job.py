@@ -98,11 +98,14 @@ class _Progress:
     def __init__(self, ctx: JobContext) -> None:
         self.ctx = ctx
         self.step = 0
+        self.n_contacts = 0  # last known, for events that carry no loop state
 
     def event(
         self, kind: str, *, state: LoopState | None = None, message: str = "", **kw: Any
     ) -> None:
-        n = len(state.contacts) if state is not None else 0
+        if state is not None:
+            self.n_contacts = len(state.contacts)
+        n = self.n_contacts
         attempt = state.history[-1].attempt if state is not None and state.history else 0
         ev = JobEvent(
             run_id=self.ctx.run_id,
