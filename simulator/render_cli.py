@@ -35,7 +35,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--scene", required=True, help="scene name or path to a task.json")
     parser.add_argument("--out", type=Path, help="PNG to write (required unless --viewer)")
     parser.add_argument("--seed", type=int, default=0, help="trial seed (obstacle jitter)")
-    parser.add_argument("--path-json", type=Path, help="poses/contacts to overlay (see help)")
+    parser.add_argument(
+        "--path-json",
+        type=Path,
+        help="JSON to overlay: a list of poses [x,y,z,rx,ry,rz], or an object with 'poses' or "
+        "'control_points' and optional 'contacts' [{'position': [..], 'force': [..]}]",
+    )
     parser.add_argument("--taught", action="store_true", help="overlay the taught path")
     parser.add_argument("--clearing", action="store_true", help="overlay the clearing path")
     parser.add_argument(
