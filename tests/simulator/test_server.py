@@ -127,7 +127,7 @@ def test_sim_server_answers_a_trajectory_from_another_process():
     assert result.outcome == "contact", result.reason
     assert result.contact is not None and result.homing == "reset"
     assert np.linalg.norm(result.contact.wrench[:3]) > 2.0
-    assert proc.returncode in (0, -signal.SIGTERM)
+    assert proc.returncode == 0, "the server did not shut down cleanly on SIGTERM"
 
 
 @pytest.mark.integration
