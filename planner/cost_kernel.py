@@ -109,11 +109,11 @@ class CostFunction:
         self.goal = X_init[-1].copy()
         self.Z_init = X_init[1:-1].copy()  # (D, 6)
         self.B = basis(n, params.n_q)  # (N_q, N)
-        # Control points with a column of ones: the cardinal functions sum to one, so the
-        # evaluation poses get a ones column too, which carries every constant offset below
-        # through the same matrix products.
-        # Everything per pair (contact, pose) is laid out contact-major, (K, N_q), so the max
-        # over contacts (9) reduces over rows, which NumPy does with contiguous vector ops.
+        # Control points transposed with a row of ones: the cardinal functions sum to one,
+        # so the evaluation poses get a ones row too, which carries every constant offset
+        # through the same matrix products. Everything per pair (contact, pose) is laid out
+        # contact-major, (K, N_q), so the max over contacts (9) reduces over rows, which
+        # NumPy does with contiguous vector operations.
         self._BT = np.ascontiguousarray(self.B.T)  # (N, N_q)
         self._X7T = np.ones((7, n))  # control points transposed, plus the ones row
         self._X7T[:6, 0], self._X7T[:6, -1] = self.start, self.goal

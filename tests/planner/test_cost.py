@@ -175,3 +175,19 @@ def test_fast_cost_equals_reference_at_1000_random_points() -> None:
             ref = reference_cost(X, X_init, contacts, params)
             worst = max(worst, abs(fast - ref) / max(abs(ref), 1e-300))
     assert worst < 1e-9
+
+
+def test_fast_terms_each_equal_their_equations() -> None:
+    """G1..G4 of the kernel equal (8), (22), (23), (24) one by one, and L is their
+    alpha-weighted sum."""
+    rng = np.random.default_rng(11)
+    for _ in range(20):
+        X_init, contacts, params = _random_problem(rng)
+        cost = build_cost(X_init, contacts, params)
+        X = X_init.copy()
+        X[1:-1] += rng.normal(0, [0.05] * 3 + [0.4] * 3, X[1:-1].shape)
+        z = cost.pack(X)
+        fast, ref = cost.terms(z), reference_terms(X, X_init, contacts, params)
+        np.testing.assert_allclose(fast, ref, rtol=1e-9, atol=1e-12)
+        total = sum(a * g for a, g in zip(params.alpha, ref, strict=True))
+        assert cost(z) == pytest.approx(total, rel=1e-9)
