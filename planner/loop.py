@@ -183,9 +183,13 @@ def run_correction_loop(
 ) -> LoopResult:
     """Run (or resume, from ``state``) the loop until reached, failed or out of attempts.
 
-    ``X_init`` (N, 6): the taught control points, base frame (ignored when resuming).
-    ``max_attempts``: the number of follows allowed in all.
+    ``X_init`` (N, 6): the taught control points, base frame. When resuming, ``X_init``
+    and ``method`` are taken from ``state``. ``max_attempts``: the number of follows allowed
+    in all; a contact on the last one is still corrected for, so that ``corrections`` always
+    equals the number of contacts.
     """
+    if max_attempts < 1:
+        raise PlannerError(f"max_attempts must be >= 1, got {max_attempts}")
     st = state if state is not None else LoopState.start(X_init, method)
     emit = on_event if on_event is not None else (lambda _e: None)
     while st.status == "running":
