@@ -1,9 +1,14 @@
-"""Run the correction loop in-process on a scene (MuJoCo executor, no Zenoh) and print each attempt.
+"""Run the correction loop in-process on a scene (MuJoCo executor, no Zenoh), print each attempt.
 
-Usage: python tools/scene_run.py SCENE [SEED] [METHOD]
+For scene and method work: the same job code as the planner service, with the executor called
+directly, so one run takes about a second.
+
+Usage: python tools/scene_run.py SCENE [--seed N] [--method proposed|baseline] [--noise S]
 """
 
-import sys
+from __future__ import annotations
+
+import argparse
 import tempfile
 import threading
 import time
@@ -11,47 +16,76 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, ".")
 from planner.job import JobContext, run_job
 from planner.store import RunStore
-from protocol.messages import JobRequest
+from protocol.messages import Command, CommandReply, ExecutorInfo, JobRequest, Result, Trajectory
 from simulator.executor import MujocoExecutor
-from tests.service.fake_link import InProcessLink
 
-task = sys.argv[1]
-seed = int(sys.argv[2]) if len(sys.argv) > 2 else 0
-method = sys.argv[3] if len(sys.argv) > 3 else "proposed"
-ex = MujocoExecutor(task, seed=seed, noise_sigma=0.0)
-link = InProcessLink(ex)
-d = Path(tempfile.mkdtemp())
-req = JobRequest(task=task, seed=seed, noise_sigma=0.0, method=method)
-ev = []
-with RunStore(d / "s.sqlite3") as st:
-    st.create_run(
-        "r",
-        cell="c",
-        task=task,
-        method=method,
-        seed=seed,
-        noise_sigma=0.0,
-        max_attempts=20,
-        job=req.model_dump(mode="json"),
+
+class DirectLink:
+    """ExecutorLink calling a MujocoExecutor synchronously."""
+
+    def __init__(self, executor: MujocoExecutor) -> None:
+        self.executor = executor
+        self.results: dict[str, Result] = {}
+
+    def send_trajectory(self, trajectory: Trajectory) -> None:
+        self.results[trajectory.trajectory_id] = self.executor.execute(trajectory, lambda: False)
+
+    def wait_result(self, trajectory_id: str, timeout_s: float) -> Result | None:
+        return self.results.get(trajectory_id)
+
+    def forget(self, trajectory_id: str) -> None:
+        self.results.pop(trajectory_id, None)
+
+    def executor_status(self) -> str:
+        return "present"
+
+    def command(self, command: Command, timeout_s: float) -> CommandReply | None:
+        return self.executor.configure(command)
+
+    def info(self, timeout_s: float) -> ExecutorInfo | None:
+        return self.executor.info()
+
+
+def main() -> None:
+    """Run one job and print attempts, final control points and the summary."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("scene")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--method", default="proposed")
+    ap.add_argument("--noise", type=float, default=0.0)
+    ap.add_argument("--max-attempts", type=int, default=20)
+    a = ap.parse_args()
+    link = DirectLink(MujocoExecutor(a.scene, seed=a.seed, noise_sigma=a.noise))
+    req = JobRequest(
+        task=a.scene, seed=a.seed, noise_sigma=a.noise, method=a.method, max_attempts=a.max_attempts
     )
-    t = time.time()
-    s = run_job(JobContext("r", req, st, link, ev.append, threading.Event()))
-    for r, stt in zip(st.results("r"), st.states("r")[1::2] + [None] * 30):
-        c = r.get("contact")
-        print(
-            r["attempt"],
-            r["outcome"],
-            round(r["distance_m"], 3),
-            c and np.round(c["pose"], 3).tolist(),
-            c and np.round(c["wrench"], 1).tolist(),
-            r["reason"][:100],
+    with RunStore(Path(tempfile.mkdtemp()) / "s.sqlite3") as st:
+        st.create_run(
+            "r",
+            cell="c",
+            task=a.scene,
+            method=a.method,
+            seed=a.seed,
+            noise_sigma=a.noise,
+            max_attempts=a.max_attempts,
+            job=req.model_dump(mode="json"),
         )
-    for stt in st.states("r")[-1:]:
-        print(np.round(np.array(stt["X"]), 3).tolist())
-    print(
-        {k: v for k, v in (s or {}).items() if k not in ("iteration_seconds", "distances_m")},
-        round(time.time() - t, 2),
-    )
+        t0 = time.time()
+        summary = run_job(JobContext("r", req, st, link, lambda _e: None, threading.Event()))
+        for r in st.results("r"):
+            c = r.get("contact")
+            pose = np.round(c["pose"], 3).tolist() if c else None
+            wrench = np.round(c["wrench"], 1).tolist() if c else None
+            print(r["attempt"], r["outcome"], round(r["distance_m"], 3), pose, wrench, r["reason"])
+        last = st.latest_state("r")
+        if last is not None:
+            print("final X:", np.round(np.array(last["X"]), 3).tolist())
+        skip = ("iteration_seconds", "distances_m")
+        print({k: v for k, v in (summary or {}).items() if k not in skip})
+        print(f"{time.time() - t0:.2f} s")
+
+
+if __name__ == "__main__":
+    main()
