@@ -107,6 +107,8 @@ class HeldGeom(_Strict):
     quat_xyzw: QuatXYZW = Field(default_factory=lambda: [0.0, 0.0, 0.0, 1.0])
     rgba: Rgba = Field(default_factory=lambda: [0.8, 0.5, 0.2, 1.0])
     name: str | None = None
+    friction: float | None = Field(default=None, ge=0.0, le=2.0)
+    """Sliding friction coefficient of this geom's contacts; None: the simulator's default."""
 
     @model_validator(mode="after")
     def _size_matches_type(self) -> HeldGeom:

@@ -136,7 +136,9 @@ def _add_primitive(body: mujoco.MjsBody, prim: Any, collide: bool, massless: boo
         geom.density = 0.0  # the paper's object has zero mass
         geom.priority = 1
         geom.solref = np.array(HELD_SOLREF)
-        geom.friction = np.array(HELD_FRICTION)
+        mu = getattr(prim, "friction", None)
+        sliding = HELD_FRICTION[0] if mu is None else float(mu)
+        geom.friction = np.array([sliding, *HELD_FRICTION[1:]])
 
 
 def _base_spec() -> mujoco.MjSpec:
