@@ -6,6 +6,8 @@ import json
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from planner.contact import Contact
 from planner.loop import FollowOutcome, LoopEvent, LoopState, run_correction_loop
@@ -113,3 +115,21 @@ def test_contact_value_object_validates_and_round_trips() -> None:
         Contact([0, 0, 0], [0] * 6)
     with pytest.raises(ValueError):
         Contact([0] * 6, [np.nan] * 6)
+
+
+_finite = st.floats(allow_nan=False, allow_infinity=False, width=64)
+
+
+@settings(max_examples=50, deadline=None)
+@given(
+    X=st.lists(st.lists(_finite, min_size=6, max_size=6), min_size=2, max_size=6),
+    wrench=st.lists(_finite, min_size=6, max_size=6),
+    joints=st.one_of(st.none(), st.lists(_finite, min_size=1, max_size=7)),
+)
+def test_any_state_round_trips_through_json_bit_for_bit(X, wrench, joints) -> None:
+    """Every finite float of a loop state survives to_json/from_json exactly."""
+    state = LoopState.start(np.array(X))
+    state.contacts.append(Contact(X[0], wrench, joints))
+    back = LoopState.from_json(state.to_json())
+    np.testing.assert_array_equal(back.X, state.X)
+    assert back.contacts == state.contacts and back.to_dict() == state.to_dict()
