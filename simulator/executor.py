@@ -336,6 +336,7 @@ class MujocoExecutor(Executor):
         self._R_ref = R_ref
         self.start_q = plan.q[0].copy()
         self._reset_to(self.start_q)
+        self.sim.sensor.reseed(traj.attempt)
         _, q_ref, qd_ref = tick_references(plan, self.sim.dt)
         t_follow = time.perf_counter()
         T = len(q_ref)

@@ -51,10 +51,8 @@ class WrenchSensor:
         self.arm = arm
         self.model = arm.model
         self.noise_sigma = float(noise_sigma)
-        self.rng = np.random.default_rng([seed, _NOISE_STREAM])
-        self._noise = np.zeros((0, 6))  # (block, 6) drawn noise
-        self._f2: list[float] = []  # (block,) |f|^2 of each noise row
-        self._next = 0
+        self.seed = int(seed)
+        self.reseed()
         nv = self.model.nv
         self._qfrc = np.zeros(nv)
         self._jacp = np.zeros((3, nv))
@@ -86,6 +84,18 @@ class WrenchSensor:
         J = self.tcp_jacobian(data)
         # J^T F = tau; pinv handles a near-singular arm without blowing up the estimate.
         return np.asarray(np.linalg.pinv(J.T, rcond=1e-8) @ tau)
+
+    def reseed(self, *keys: int) -> None:
+        """Restart the noise stream at ``(seed, keys...)``, e.g. keys = (attempt,).
+
+        Seeding per attempt makes an attempt's noise a function of the trial seed and the
+        attempt alone, not of what the process ran before: a resumed run, or one re-sent to a
+        restarted simulator, sees the same noise as an uninterrupted run.
+        """
+        self.rng = np.random.default_rng([self.seed, _NOISE_STREAM, *keys])
+        self._noise = np.zeros((0, 6))  # (block, 6) drawn noise
+        self._f2: list[float] = []  # (block,) |f|^2 of each noise row
+        self._next = 0
 
     def noise(self) -> np.ndarray:
         """The next noise sample (6,) (zeros when ``noise_sigma`` is 0)."""
