@@ -19,8 +19,8 @@ import logging
 import queue
 import threading
 import time
-from collections import OrderedDict
-from dataclasses import dataclass, field
+from collections import OrderedDict, deque
+from dataclasses import dataclass
 
 import zenoh
 
@@ -54,7 +54,6 @@ class _Job:
     """The planner watchdog applies (a planner heartbeat was required or present at start)."""
     waiting_until: float | None = None
     """Monotonic deadline while the trajectory waits for a first planner heartbeat, s."""
-    done: threading.Event = field(default_factory=threading.Event)
 
 
 class ExecutorNode:
@@ -95,8 +94,8 @@ class ExecutorNode:
         self._threads: list[threading.Thread] = []
         self._entities: list[object] = []
         self._started = False
-        self.published: list[Result] = []
-        """Every Result this node published, in order (for tests and logs)."""
+        self.published: deque[Result] = deque(maxlen=1024)
+        """The last Results this node published, in order (for tests and logs)."""
 
     # --- lifecycle ---
 
@@ -185,8 +184,11 @@ class ExecutorNode:
                     self._handle(event)
                 self._check_waiting()
                 self._watchdog()
-            except Exception:  # keep serving whatever one message did
+            except Exception as exc:  # keep serving whatever one message did
                 log.exception("executor node: error handling %s", event.source if event else "tick")
+                if event is not None and event.query is not None:
+                    # Tell the querier instead of letting it time out.
+                    _reply_err(event.query, f"executor error: {type(exc).__name__}: {exc}")
 
     def _handle(self, event: Event) -> None:
         if event.source == "trajectory" and isinstance(event.msg, Trajectory):
@@ -197,8 +199,7 @@ class ExecutorNode:
             if isinstance(event.msg, Command):
                 self._on_command(event.msg, event.query)
             else:
-                event.query.reply_err(b"command query needs a Command payload")
-                event.query.drop()
+                _reply_err(event.query, "command query needs a Command payload")
 
     def _on_trajectory(self, traj: Trajectory) -> None:
         tid = traj.trajectory_id
@@ -300,7 +301,6 @@ class ExecutorNode:
             finally:
                 with self._lock:
                     self._current = None
-                job.done.set()
 
     def _run_trajectory(self, job: _Job, traj: Trajectory) -> None:
         result = self.executor.execute(
@@ -394,3 +394,12 @@ class ExecutorNode:
                 "homing": "none",
             }
         )
+
+
+def _reply_err(query: zenoh.Query, reason: str) -> None:
+    """Answer a query with a reply error carrying ``reason``, and finish it."""
+    try:
+        query.reply_err(reason.encode())
+        query.drop()
+    except Exception:
+        log.exception("reply_err failed")
