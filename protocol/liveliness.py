@@ -68,7 +68,8 @@ class Presence:
                 self._publisher.put(encode(self._sequencer.stamp(beat)))
             except Exception:  # keep beating; a transient error must not end presence
                 log.exception("heartbeat publish failed")
-            next_t += self.period_s
+            # After a stall (SIGSTOP, overload) resume the rhythm instead of bursting.
+            next_t = max(next_t + self.period_s, time.monotonic())
             self._stop.wait(max(0.0, next_t - time.monotonic()))
 
     def stop_heartbeat(self) -> None:
