@@ -352,7 +352,7 @@ class ExecutorNode:
                 self._state_pub.put(encode(self._sequencer.stamp(self.executor.state())))
             except Exception:
                 log.exception("state publish failed")
-            next_t += self.state_period_s
+            next_t = max(next_t + self.state_period_s, time.monotonic())  # no burst after a stall
             self._stop.wait(max(0.0, next_t - time.monotonic()))
 
     # --- helpers ---
