@@ -161,6 +161,18 @@ def reliable_publisher(session: zenoh.Session, key: str) -> zenoh.Publisher:
     )
 
 
+def reliable_put(session: zenoh.Session, key: str, msg: Message) -> None:
+    """One-off put with the reliable QoS (block, DATA_HIGH, express), e.g. a JobEvent on a
+    per-run key where declaring a publisher per run is not worth it."""
+    session.put(
+        key,
+        encode(msg),
+        congestion_control=zenoh.CongestionControl.BLOCK,
+        priority=zenoh.Priority.DATA_HIGH,
+        express=True,
+    )
+
+
 def stream_publisher(session: zenoh.Session, key: str) -> zenoh.Publisher:
     """Publisher for latest-only streams (state, heartbeats): drop rather than delay."""
     return session.declare_publisher(
