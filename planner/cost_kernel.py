@@ -227,7 +227,8 @@ class CostFunction:
         P = self.pos_mat @ xqT  # (3K, N_q)
         Sc, Ss, d2n = P[:K], P[K : 2 * K], P[2 * K :]
         pq = xqT[:3]
-        d2n += np.einsum("ij,ij->j", pq, pq) * self.inv_sigma2  # |d|^2 / sigma^2
+        # np.add.reduce of the squares is twice as fast as einsum on these small arrays.
+        d2n += np.add.reduce(pq * pq, axis=0) * self.inv_sigma2  # |d|^2 / sigma^2
         np.maximum(d2n, 0.0, out=d2n)  # rounding can leave -1e-17
         # Plateau bump: t = distance outside [-beta_p, 0] along f_hat, in units of gamma_p.
         t = np.abs(Sc)
@@ -247,7 +248,7 @@ class CostFunction:
         g *= self.w_pos  # (K, N_q): w1^p g1^p
         if self.orientation:
             r = xqT[3:6]
-            a = np.sqrt(np.einsum("ij,ij->j", r, r))
+            a = np.sqrt(np.add.reduce(r * r, axis=0))
             h = 0.5 * a
             q = self._q
             # sin(a/2)/a loses nothing for small a; a == 0 only meets r == 0.
