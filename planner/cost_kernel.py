@@ -146,6 +146,13 @@ class CostFunction:
 
     def _setup_contacts(self, contacts: list[Contact]) -> None:
         p = self.params
+        # A contact with neither force nor moment contributes nothing at all; leaving it out
+        # keeps G1 exactly 0 when no contact has a wrench.
+        contacts = [
+            c
+            for c in contacts
+            if np.linalg.norm(c.force) >= WRENCH_EPS or np.linalg.norm(c.moment) >= WRENCH_EPS
+        ]
         self.n_contacts = K = len(contacts)
         self.has_contacts = bool(contacts) and self.g1_override is None
         if not self.has_contacts:
@@ -174,7 +181,11 @@ class CostFunction:
         self.pos_mat = np.ascontiguousarray(M.T)  # (3K, 7)
         self.half_plateau = 0.5 * p.beta_p * inv_g
         self.inv_sigma2 = inv_s**2
-        self.w_pos = (p.w1_p * has_f.astype(float))[:, None]  # (K, 1)
+        # w1^p folded into the exponent: w exp(x) = exp(x + ln w); a contact without a force
+        # (or w1^p = 0) gets an exponent far below the floor.
+        w_pos = p.w1_p * has_f.astype(float)
+        self.pos_add = np.where(w_pos > 0, 1.0 + np.log(np.where(w_pos > 0, w_pos, 1.0)), -1e4)
+        self.pos_add = self.pos_add[:, None]  # (K, 1)
         self.orientation = p.w1_o != 0.0 and bool(np.any(has_n))
         if self.orientation:
             q_c = rotvec_to_quat(np.array([c.rotvec for c in contacts]))
@@ -184,7 +195,12 @@ class CostFunction:
             # (4, 5K): x_1..x_K, y.., z.., w.., dot..
             rot = np.concatenate([Mq.reshape(4, -1), A], axis=1)
             self.rot_mat = np.ascontiguousarray(rot.T)  # (5K, 4)
-            self.w_rot = (p.w1_o * has_n.astype(float))[:, None]  # (K, 1)
+            # w1^o folded into h^p: w / (1 + e^x) = 1 / (1/w + e^(x - ln w)); a contact
+            # without a moment gets 1 / (e^x + 1e300) ~ 0.
+            w_rot = p.w1_o * has_n.astype(float)
+            pos_w = np.where(w_rot > 0, w_rot, 1.0)
+            rot_add = np.where(w_rot > 0, 1.0 / pos_w, 1e300)
+            rot_shift = np.where(w_rot > 0, -np.log(pos_w), 0.0)
             # h^v, h^psi, h^p as 1 / (1 + exp(scale * value + shift)) over one (3K, N_q)
             # block of values [theta, psi / 2, z_o / sigma_p].
             self.log_scale = np.concatenate(
@@ -194,9 +210,10 @@ class CostFunction:
                 [
                     np.full(K, p.a_v * p.b_v),
                     np.full(K, -p.a_psi * p.b_psi),
-                    np.full(K, -p.a_p * p.b_p),
+                    np.full(K, -p.a_p * p.b_p) + rot_shift,
                 ]
             )[:, None]
+            self.log_add = np.concatenate([np.ones(2 * K), rot_add])[:, None]
             self._q = np.empty((4, p.n_q))
             self._vals = np.empty((3 * K, p.n_q))
 
@@ -238,14 +255,13 @@ class CostFunction:
         np.minimum(t, _T2_CLIP, out=t)
         np.subtract(1.0, t, out=t)
         np.reciprocal(t, out=t)
-        # exponent 1 - 1/(1 - t^2) - rho^2/sigma^2, rho^2 = |d|^2 - s^2
+        # exponent 1 + ln w1^p - 1/(1 - t^2) - rho^2/sigma^2, rho^2 = |d|^2 - s^2
         arg = Ss * Ss
-        arg += 1.0
+        arg += self.pos_add
         arg -= d2n
         arg -= t
         np.maximum(arg, _EXP_FLOOR, out=arg)
-        g = np.exp(arg, out=arg)
-        g *= self.w_pos  # (K, N_q): w1^p g1^p
+        g = np.exp(arg, out=arg)  # (K, N_q): w1^p g1^p
         if self.orientation:
             r = xqT[3:6]
             a = np.sqrt(np.add.reduce(r * r, axis=0))
@@ -275,11 +291,10 @@ class CostFunction:
             vals *= self.log_scale
             vals += self.log_shift
             np.exp(vals, out=vals)
-            vals += 1.0
+            vals += self.log_add
             np.reciprocal(vals, out=vals)
             gr = vals[:K] + vals[K : 2 * K]  # h^v + h^psi
-            gr *= vals[2 * K :]  # h^p
-            gr *= self.w_rot
+            gr *= vals[2 * K :]  # w1^o h^p
             g += gr
         return float(g.max(axis=0).sum())
 
