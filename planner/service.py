@@ -27,10 +27,9 @@ from planner.store import RunStore, StoreError, default_store_path
 from planner.topology import planner_config
 from planner.zlink import ZenohExecutorLink
 from protocol import keys
-from protocol.codec import encode
 from protocol.liveliness import Presence
 from protocol.messages import JobEvent, JobReply, JobRequest
-from protocol.node import Inbox, Sequencer, reply
+from protocol.node import Inbox, Sequencer, reliable_put, reply
 from protocol.session import (
     add_session_arguments,
     install_stop_handlers,
@@ -129,8 +128,7 @@ class PlannerNode:
     def publish(self, event: JobEvent) -> None:
         """Publish a run's progress event (and keep it in the store's journal)."""
         event = self.sequencer.stamp(event)  # type: ignore[assignment]
-        key = keys.planner_events(self.cell, event.run_id)
-        self.session.put(key, encode(event))
+        reliable_put(self.session, keys.planner_events(self.cell, event.run_id), event)
 
     def _work(self) -> None:
         store = RunStore(self.store_path)  # sqlite connections belong to one thread
