@@ -18,13 +18,12 @@ from typing import Any
 
 import zenoh
 
-from planner.topology import client_config
 from protocol import keys
 from protocol.codec import decode, encode
 from protocol.errors import ProtocolError
 from protocol.liveliness import PeerWatcher
 from protocol.messages import JobEvent, JobReply, JobRequest
-from protocol.session import add_session_arguments, open_session
+from protocol.session import add_session_arguments, config_from_args, open_session
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_REQUEST, EXIT_NO_PEER, EXIT_PLANNER_LOST = 0, 1, 2, 3, 4
 PRESENCE_TIMEOUT_S = 1.8
@@ -92,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     if (args.task is None) == (args.resume is None):
         _say("touchpath run: give a TASK, or --resume RUN_ID (not both)")
         return EXIT_BAD_REQUEST
-    with open_session(client_config(args)) as session:
+    with open_session(config_from_args(args, hub=False)) as session:
         return _run(session, args)
 
 

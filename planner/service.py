@@ -6,8 +6,7 @@ time on a worker thread against whichever executor serves the cell, and publishe
 It announces itself (liveliness ``alive/planner`` and a heartbeat the executor's watchdog
 listens to) and watches the executor's presence and heartbeat.
 
-The default loopback topology (executor hub on 7447, planner on 7448, clients on both) is
-described in ``planner.topology``.
+Its Zenoh session follows docs/protocol.md section 1: loopback defaults, any start order.
 """
 
 from __future__ import annotations
@@ -24,7 +23,6 @@ import zenoh
 
 from planner.job import JobContext, run_job, validate_request
 from planner.store import RunStore, StoreError, default_store_path
-from planner.topology import planner_config
 from planner.zlink import ZenohExecutorLink
 from protocol import keys
 from protocol.liveliness import Presence
@@ -32,6 +30,7 @@ from protocol.messages import JobEvent, JobReply, JobRequest
 from protocol.node import Inbox, Sequencer, reliable_put, reply
 from protocol.session import (
     add_session_arguments,
+    config_from_args,
     install_stop_handlers,
     open_session,
 )
@@ -171,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
     logging.basicConfig(level=args.log_level, format="%(asctime)s planner %(message)s")
     stop = install_stop_handlers()
     store_path = args.store or default_store_path()
-    with open_session(planner_config(args)) as session:
+    with open_session(config_from_args(args, hub=False)) as session:
         node = PlannerNode(session, args.cell, store_path, stop)
         try:
             node.serve()

@@ -14,9 +14,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from planner.topology import client_config
 from protocol.liveliness import PeerWatcher
-from protocol.session import open_session
+from protocol.session import make_config, open_session
 from touchpath.services import start_cell, stop_all, touchpath_argv
 
 PAPER_TASKS = ("part_box_unloading", "yarn_cone_removal", "part_extraction")
@@ -45,8 +44,7 @@ def wait_for_cell(
     cell: str, port: int, timeout_s: float, roles: tuple[str, ...] = ("executor", "planner")
 ) -> list[str]:
     """Wait until every role in ``roles`` is alive; returns the roles still missing."""
-    args = argparse.Namespace(cell=cell, port=port, listen=None, connect=None, zenoh_config=None)
-    with open_session(client_config(args)) as session:
+    with open_session(make_config(hub=False, port=port)) as session:
         watchers = [PeerWatcher(session, cell, role) for role in roles]
         try:
             return [w.role for w in watchers if not w.wait_alive(timeout_s)]
