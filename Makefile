@@ -3,7 +3,8 @@ SHELL := /bin/bash
 .DEFAULT_GOAL := help
 
 PYTHON ?= python3.11
-UV ?= $(shell command -v uv 2>/dev/null || echo $(HOME)/.local/bin/uv)
+# uv as a module of the interpreter: found whether it came from the system or a user install.
+UV := $(PYTHON) -m uv
 VENV := .venv
 BIN := $(VENV)/bin
 SCENE ?= part_extraction
@@ -21,11 +22,9 @@ help:
 	@echo "make up      start the simulator server and the planner service (SCENE=, CELL=)"
 	@echo "make demo    start both services, correct the three paper tasks, write runs/"
 
-$(UV):
-	$(PYTHON) -m pip install --user --quiet "uv>=0.5"
-
 # The stamp makes a repeated `make setup` a no-op unless the lock or the project changed.
-$(VENV)/.stamp: pyproject.toml uv.lock | $(UV)
+$(VENV)/.stamp: pyproject.toml uv.lock
+	@$(UV) --version >/dev/null 2>&1 || $(PYTHON) -m pip install --user --quiet "uv>=0.5"
 	$(UV) sync --frozen --all-extras
 	@touch $@
 

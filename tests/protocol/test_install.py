@@ -30,11 +30,19 @@ print("ok")
 """
 
 
-def _uv() -> str:
+def _uv() -> list[str]:
+    # `make setup` guarantees uv, on PATH, in ~/.local/bin or as the interpreter's module.
     found = shutil.which("uv") or str(Path.home() / ".local/bin/uv")
-    if not Path(found).exists() and shutil.which(found) is None:
-        pytest.skip("uv not found")
-    return found
+    if Path(found).exists() or shutil.which(found) is not None:
+        return [found]
+    for python in ("python3.11", "python3"):
+        exe = shutil.which(python)
+        if (
+            exe
+            and subprocess.run([exe, "-m", "uv", "--version"], capture_output=True).returncode == 0
+        ):
+            return [exe, "-m", "uv"]
+    pytest.fail("uv not found: run `make setup` first")
 
 
 def test_base_install_imports_protocol_without_mujoco_or_scipy(tmp_path: Path) -> None:
@@ -43,9 +51,9 @@ def test_base_install_imports_protocol_without_mujoco_or_scipy(tmp_path: Path) -
     venv = tmp_path / "venv"
     env = {**os.environ, "UV_PYTHON_DOWNLOADS": "never", "VIRTUAL_ENV": str(venv)}
     env.pop("PYTHONPATH", None)
-    subprocess.run([uv, "venv", "--python", "3.11", str(venv)], check=True, env=env, timeout=120)
+    subprocess.run([*uv, "venv", "--python", "3.11", str(venv)], check=True, env=env, timeout=120)
     subprocess.run(
-        [uv, "pip", "install", "--python", str(venv / "bin/python"), str(REPO)],
+        [*uv, "pip", "install", "--python", str(venv / "bin/python"), str(REPO)],
         check=True,
         env=env,
         timeout=600,
