@@ -69,6 +69,11 @@ def task_params(task: TaskSpec) -> MethodParams:
         raise ValueError(f"task {task.name}: bad parameters: {exc}") from exc
 
 
+def job_noise(request: JobRequest, task: TaskSpec) -> float:
+    """The run's wrench noise sigma (N, N·m): the request's, or the task's Table 3 level."""
+    return float(request.noise_sigma if request.noise_sigma is not None else task.noise_sigma)
+
+
 def summarise(task: TaskSpec, request: JobRequest, run_id: str, state: LoopState) -> dict[str, Any]:
     """The run summary printed by `touchpath run --json` (Table 2's columns per run)."""
     seconds = [float(r.seconds) for r in state.history if r.seconds is not None]
@@ -77,7 +82,7 @@ def summarise(task: TaskSpec, request: JobRequest, run_id: str, state: LoopState
         "task": task.name,
         "method": request.method,
         "seed": request.seed,
-        "noise": float(request.noise_sigma or 0.0),
+        "noise": job_noise(request, task),
         "success": state.status == "reached",
         "status": state.status,
         "corrections": state.corrections,
@@ -167,7 +172,7 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
             )
         else:
             progress.notify("accepted", f"task {task.name}, method {request.method}")
-        noise = float(request.noise_sigma or 0.0)
+        noise = job_noise(request, task)
         follower = RemoteFollower(
             link=ctx.link,
             store=ctx.store,

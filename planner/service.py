@@ -21,7 +21,7 @@ from pathlib import Path
 
 import zenoh
 
-from planner.job import JobContext, run_job, validate_request
+from planner.job import JobContext, job_noise, run_job, validate_request
 from planner.store import RunStore, StoreError, default_store_path
 from planner.zlink import ZenohExecutorLink
 from protocol import keys
@@ -113,7 +113,7 @@ class PlannerNode:
                 task=request.task,
                 method=request.method,
                 seed=request.seed,
-                noise_sigma=request.noise_sigma or 0.0,
+                noise_sigma=job_noise(request, task),
                 max_attempts=request.max_attempts,
                 job=request.model_dump(mode="json"),
             )
