@@ -14,6 +14,13 @@ Prints a table, or with ``--json`` the document
 
 from __future__ import annotations
 
+import os
+
+# Measure single-thread cost: on two shared cores OpenBLAS worker threads (the reference's
+# spline solves use them) only add contention. Effective when this module is imported before
+# NumPy, as `touchpath bench optimizer` does.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import argparse
 import json
 import statistics
@@ -27,7 +34,12 @@ from numpy.typing import NDArray
 from planner.contact import contacts_from_json
 from planner.cost import reference_cost
 from planner.cost_kernel import build_cost
-from planner.optimizer import LeanNelderMead, Optimizer, ScipyNelderMead, initial_simplex
+from planner.optimizer import (
+    LeanNelderMead,
+    Optimizer,
+    ScipyNelderMead,
+    initial_simplex,
+)
 from planner.params import preset
 
 Array = NDArray[np.float64]
@@ -100,6 +112,7 @@ def bench_case(
         "cpu_seconds": statistics.median(r[3] for r in runs),
         "lean_cpu_seconds": statistics.median(r[3] for r in lean),
         "reference_cpu_seconds": statistics.median(r[3] for r in ref),
+        "cpu_speedup": statistics.median(r[3] for r in ref) / statistics.median(r[3] for r in runs),
     }
 
 
