@@ -75,7 +75,7 @@ def _optimise(
 
 
 def bench_case(
-    case: dict[str, Any], repeats: int = 5, reference_repeats: int = 1
+    case: dict[str, Any], repeats: int = 5, reference_repeats: int = 5
 ) -> dict[str, Any]:
     """Time one stored optimisation; see the module docstring for the fields."""
     params = preset(case["preset"], **case.get("overrides", {}))
@@ -121,7 +121,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print the result as JSON")
     parser.add_argument("--repeats", type=int, default=5, help="timed runs per case (median)")
     parser.add_argument(
-        "--reference-repeats", type=int, default=1, help="timed reference runs per case"
+        "--reference-repeats",
+        type=int,
+        default=5,
+        help="timed reference runs per case (median; 1 for a quick look)",
     )
     parser.add_argument("--case", action="append", help="only these case names (repeatable)")
     parser.add_argument(
