@@ -103,7 +103,8 @@ def test_cart_moves_when_approached_then_stops_and_resets():
     data.time = 1.25
     dyn.step(data)  # the single-argument form the executor may use
     moved = data.mocap_pos[dyn.mocap] - parked
-    assert np.allclose(moved, 0.25 * spec.speed_m_s * np.array(spec.displacement_m) / 0.45)
+    disp = np.array(spec.displacement_m)
+    assert np.allclose(moved, 0.25 * spec.speed_m_s * disp / np.linalg.norm(disp))
     data.time = 10.0
     dyn.step(model, data)
     assert np.allclose(data.mocap_pos[dyn.mocap], parked + spec.displacement_m)
@@ -142,6 +143,31 @@ def test_the_moving_cart_is_what_blocks_the_taught_box_path():
     assert kinematic_sweep(parked, poses, seed=0).first_contact == -1
 
 
+def test_the_cart_is_in_the_lane_before_the_box_crosses_it_on_either_path():
+    """On the taught and the (higher) clearing path alike the box triggers the cart, and the cart
+    has stopped in the lane before the box crosses the lane's centre line: the clearing path is
+    free because it passes above the cart, not because the cart never came."""
+    from simulator.scene_dynamics import spline_poses
+
+    task = load_task("part_box_unloading")
+    for cps in (task.control_points, task.clearing_control_points):
+        poses = spline_poses(cps, 600)
+        model, adr = build_sweep_model(task, seed=0)
+        data = mujoco.MjData(model)
+        obj = np.flatnonzero(model.geom_bodyid == model.nbody - 1)
+        dyn = SceneDynamics(model, task, data, object_geoms=obj)
+        steps = np.linalg.norm(np.diff(poses[:, :3], axis=0), axis=1)
+        times = np.concatenate([[0.0], np.cumsum(steps)]) / task.tcp_speed_m_s
+        for pose, t in zip(poses, times, strict=True):
+            _place(model, data, adr, pose[:3])
+            data.time = t
+            dyn.step(model, data)
+        lane_y = dyn.parked[1]
+        crossing = times[np.flatnonzero(poses[:, 1] >= lane_y)[0]]
+        assert dyn.triggered
+        assert dyn.trigger_time + dyn.travel / task.dynamics.speed_m_s < crossing
+
+
 def test_tcp_trigger_measures_from_the_tcp_site():
     """With trigger_from = "tcp" the distance is from the arm's TCP site to the cart's geoms."""
     task = load_task("part_box_unloading")
@@ -154,10 +180,12 @@ def test_tcp_trigger_measures_from_the_tcp_site():
     dyn = SceneDynamics(arm.model, tcp_task, data)
     mujoco.mj_forward(arm.model, data)
     far = dyn.distance(arm.model, data)
-    # Put the cart so the TCP is level with its deck (centre z 0.19, half-width 0.20 m in the
-    # cart frame), 0.1 m beside its side face: the deck is then the nearest cart geom.
+    # Put the cart so the TCP is level with its deck's centre, 0.1 m beside its side face (deck
+    # pose and half-width read from the model): the deck is then the nearest cart geom.
+    deck = mujoco.mj_name2id(arm.model, mujoco.mjtObj.mjOBJ_GEOM, "cart_deck")
+    deck_z, half_y = arm.model.geom_pos[deck][2], arm.model.geom_size[deck][1]
     tcp = data.site_xpos[arm.tcp_site].copy()
-    data.mocap_pos[dyn.mocap] = tcp - np.array([0.0, 0.20 + 0.1, 0.19])
+    data.mocap_pos[dyn.mocap] = tcp - np.array([0.0, half_y + 0.1, deck_z])
     mujoco.mj_forward(arm.model, data)
     assert far > tcp_task.dynamics.trigger_distance_m
     assert dyn.distance(arm.model, data) == pytest.approx(0.1, abs=1e-6)
