@@ -54,7 +54,7 @@ def plot_paths(
     fig = plt.figure(figsize=(13, 4.6))
     views = [
         (fig.add_subplot(1, 3, 1), (0, 1), "top (x-y)"),
-        (fig.add_subplot(1, 3, 2), (0, 2), "front (x-z)"),
+        (fig.add_subplot(1, 3, 2), (1, 2), "side (y-z)"),
     ]
     ax3 = fig.add_subplot(1, 3, 3, projection="3d")
     final = evaluate(final_X, 400)[:, :3]
