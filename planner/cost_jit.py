@@ -1,0 +1,328 @@
+"""The compiled objective: L of (7) as numba functions over plain float64 arrays.
+
+The same function as :mod:`planner.cost_kernel` (a test holds the two to 1e-12 relative),
+written as scalar loops that numba compiles once (``cache=True``: the machine code is kept
+in ``__pycache__`` and reloaded by later processes). Everything constant during one
+optimisation is precomputed by :func:`build_jit_cost` into a few arrays:
+
+* ``B`` (N_q, N): the spline basis; ``X`` (N, 6): a work copy of the control points whose
+  first and last rows hold the fixed start and goal;
+* ``z_init`` (6 D,): the taught interior points (G2);
+* ``C`` (K, 16): per contact, position, unit force, unit moment, conjugate quaternion, the
+  position weight (w1^p, or 0 without a force) and the orientation weight (w1^o, or 0
+  without a moment) — see the ``_C_*`` column indices;
+* ``prm``: the scalar parameters (the ``_P_*`` indices).
+
+One evaluation fills the evaluation poses ``B @ X`` and, per pose, takes the max over
+contacts (9) of g1 = w1^p g1^p + w1^o h^p (h^v + h^psi) (10), (20). The max is exact but
+lazy: every contact's position term and w1^o h^p are computed first; as h^v, h^psi <= 1,
+``w1^p g1^p + 2 w1^o h^p`` bounds that contact's g1 from above (in floating point too:
+the same operations, rounded monotonically), so the orientation term (two ``exp``, an
+``arctan2`` and an ``arccos``) is computed only for contacts whose bound exceeds the best
+value found so far, starting with the contact of the largest bound. The bump's ``exp`` is
+skipped where the bump is 0 (the kernel's floored 1e-304 is kept as that value).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numba
+import numpy as np
+from numpy.typing import NDArray
+
+from planner.contact import Contact
+from planner.cost_kernel import AXIS_UNDEFINED_BELOW_RAD, WRENCH_EPS, rotvec_to_quat
+from planner.errors import PlannerError
+from planner.params import MethodParams
+from planner.spline import basis
+
+Array = NDArray[np.float64]
+
+__all__ = ["JitCost", "build_jit_cost", "jit_cost", "jit_terms"]
+
+# Columns of the contact array C (K, 16).
+_C_P = 0  # position p^c, 3
+_C_F = 3  # unit force f_hat, 3
+_C_V = 6  # unit moment v^c, 3
+_C_Q = 9  # conj(q^c) as [x, y, z, w], 4
+_C_WP = 13  # w1^p, 0 for a contact without a force
+_C_WO = 14  # w1^o, 0 for a contact without a moment
+_C_LNWP = 15  # 1 + ln w1^p (the bump's exponent offset), unused where w = 0
+_C_COLS = 16
+
+# Entries of the parameter vector prm.
+_P_BETA, _P_GAMMA, _P_SIGMA = 0, 1, 2
+_P_AV, _P_BV, _P_APSI, _P_BPSI, _P_AP, _P_BP = 3, 4, 5, 6, 7, 8
+_P_A1, _P_A2, _P_A3, _P_A4 = 9, 10, 11, 12
+_P_WP, _P_WO = 13, 14
+_P_ORIENT = 15  # 1.0 when any contact has an orientation term
+_P_LEN = 16
+
+# The kernel's treatment of the bump: t^2 clipped at 0.999 and the exponent floored at -700,
+# so where the bump is 0 the kernel has exp(-700); the same value is used here.
+_T2_CLIP = 0.999
+_EXP_FLOOR = -700.0
+_FLOOR_VALUE = math.exp(_EXP_FLOOR)
+_HALF_AXIS_EPS = 0.5 * AXIS_UNDEFINED_BELOW_RAD
+
+
+@numba.njit(cache=True)
+def _fill_poses(z: Array, X: Array, B: Array, xq: Array) -> None:
+    """X[1:-1] = z (rows of 6), then xq = B @ X (N_q, 6)."""
+    n = X.shape[0]
+    for i in range(1, n - 1):
+        for j in range(6):
+            X[i, j] = z[6 * (i - 1) + j]
+    for k in range(B.shape[0]):
+        for j in range(6):
+            acc = 0.0
+            for i in range(n):
+                acc += B[k, i] * X[i, j]
+            xq[k, j] = acc
+
+
+@numba.njit(cache=True)
+def _g1_total(xq: Array, C: Array, prm: Array, scratch: Array) -> float:
+    """G1 of (8): the sum over poses of the max over contacts of g1 (9), (10), (20)."""
+    K = C.shape[0]
+    beta, gamma, sigma = prm[_P_BETA], prm[_P_GAMMA], prm[_P_SIGMA]
+    a_v, b_v, a_psi, b_psi = prm[_P_AV], prm[_P_BV], prm[_P_APSI], prm[_P_BPSI]
+    a_p, b_p = prm[_P_AP], prm[_P_BP]
+    orient = prm[_P_ORIENT] != 0.0
+    inv_g = 1.0 / gamma
+    half = 0.5 * beta * inv_g
+    inv_s2 = 1.0 / (sigma * sigma)
+    gp = scratch[0]
+    hp = scratch[1]
+    ub = scratch[2]
+    total = 0.0
+    for k in range(xq.shape[0]):
+        px, py, pz = xq[k, 0], xq[k, 1], xq[k, 2]
+        qx = qy = qz = qw = 0.0
+        if orient:
+            rx, ry, rz = xq[k, 3], xq[k, 4], xq[k, 5]
+            a = math.sqrt(rx * rx + ry * ry + rz * rz)
+            sk = math.sin(0.5 * a) / max(a, 1e-300)
+            qx, qy, qz, qw = rx * sk, ry * sk, rz * sk, math.cos(0.5 * a)
+        best = 0.0
+        top = -1
+        top_ub = -1.0
+        for c in range(K):
+            dx = px - C[c, _C_P]
+            dy = py - C[c, _C_P + 1]
+            dz = pz - C[c, _C_P + 2]
+            d2 = dx * dx + dy * dy + dz * dz
+            # position term w1^p g1^p: plateau bump along f_hat times a Gaussian across it
+            g = _FLOOR_VALUE
+            if C[c, _C_WP] > 0.0:
+                s = dx * C[c, _C_F] + dy * C[c, _C_F + 1] + dz * C[c, _C_F + 2]
+                t = max(abs((s + 0.5 * beta) * inv_g) - half, 0.0)
+                t2 = t * t
+                if t2 < _T2_CLIP:
+                    arg = C[c, _C_LNWP] - 1.0 / (1.0 - t2) - max(d2 - s * s, 0.0) * inv_s2
+                    if arg > _EXP_FLOOR:
+                        g = math.exp(arg)
+            gp[c] = g
+            if g > best:
+                best = g  # g1 >= w1^p g1^p: a lower bound of the max
+            if orient and C[c, _C_WO] > 0.0:
+                h = C[c, _C_WO] / (1.0 + math.exp(a_p * (math.sqrt(d2) - b_p)))  # w1^o h^p
+                hp[c] = h
+                u = g + h * 2.0  # h^v + h^psi <= 2
+                ub[c] = u
+                if u > top_ub:
+                    top_ub, top = u, c
+            else:
+                ub[c] = -1.0  # no orientation term: g1 = w1^p g1^p, already in best
+        if top >= 0:
+            # orientation terms, the contact of the largest bound first
+            for j in range(-1, K):
+                c = top if j < 0 else j
+                if (j >= 0 and c == top) or ub[c] <= best:
+                    continue
+                bx, by, bz, bw = C[c, _C_Q], C[c, _C_Q + 1], C[c, _C_Q + 2], C[c, _C_Q + 3]
+                # q^q (x) conj(q^c), [x, y, z, w]
+                vx = qw * bx + bw * qx + qy * bz - qz * by
+                vy = qw * by + bw * qy + qz * bx - qx * bz
+                vz = qw * bz + bw * qz + qx * by - qy * bx
+                w = qw * bw - qx * bx - qy * by - qz * bz
+                sv = math.sqrt(vx * vx + vy * vy + vz * vz)
+                half_psi = math.atan2(sv, abs(w))
+                if half_psi < _HALF_AXIS_EPS:
+                    cos_t = -1.0  # no axis: theta = pi
+                else:
+                    dot = vx * C[c, _C_V] + vy * C[c, _C_V + 1] + vz * C[c, _C_V + 2]
+                    cos_t = dot / math.copysign(sv + 1e-300, w)
+                    cos_t = min(max(cos_t, -1.0), 1.0)
+                theta = math.acos(cos_t)
+                h_v = 1.0 / (1.0 + math.exp(-a_v * (theta - b_v)))
+                h_psi = 1.0 / (1.0 + math.exp(a_psi * (2.0 * half_psi - b_psi)))
+                g = gp[c] + hp[c] * (h_v + h_psi)
+                if g > best:
+                    best = g
+        total += best
+    return total
+
+
+@numba.njit(cache=True)
+def _shape_terms(z: Array, X: Array, xq: Array, z_init: Array, prm: Array) -> Array:
+    """(G2, G3, G4) of (22)-(26) from z, the filled control points X and the poses xq."""
+    wp, wo = prm[_P_WP], prm[_P_WO]
+    g2 = 0.0
+    for i in range(z.shape[0]):
+        d = z[i] - z_init[i]
+        g2 += (wp if i % 6 < 3 else wo) * d * d
+    g3 = 0.0
+    for k in range(xq.shape[0] - 1):
+        sp = 0.0
+        so = 0.0
+        for j in range(3):
+            d = xq[k + 1, j] - xq[k, j]
+            sp += d * d
+            d = xq[k + 1, j + 3] - xq[k, j + 3]
+            so += d * d
+        g3 += wp * sp + wo * so
+    m = X.shape[0] - 1
+    dist = np.empty(m)
+    mean = 0.0
+    for i in range(m):
+        sp = 0.0
+        so = 0.0
+        for j in range(3):
+            d = X[i + 1, j] - X[i, j]
+            sp += d * d
+            d = X[i + 1, j + 3] - X[i, j + 3]
+            so += d * d
+        dist[i] = wp * sp + wo * so
+        mean += dist[i]
+    mean /= m
+    g4 = 0.0
+    for i in range(m):
+        g4 += abs(dist[i] - mean)
+    out = np.empty(3)
+    out[0], out[1], out[2] = g2, g3, g4
+    return out
+
+
+@numba.njit(cache=True)
+def jit_terms(
+    z: Array, X: Array, B: Array, z_init: Array, C: Array, prm: Array, xq: Array, scratch: Array
+) -> Array:
+    """(G1, G2, G3, G4) at the free variables z; X, xq and scratch are work arrays."""
+    _fill_poses(z, X, B, xq)
+    out = np.empty(4)
+    out[0] = _g1_total(xq, C, prm, scratch) if C.shape[0] > 0 else 0.0
+    out[1:] = _shape_terms(z, X, xq, z_init, prm)
+    return out
+
+
+@numba.njit(cache=True)
+def jit_cost(
+    z: Array, X: Array, B: Array, z_init: Array, C: Array, prm: Array, xq: Array, scratch: Array
+) -> float:
+    """L(z) of (7); X (N, 6), xq (N_q, 6) and scratch (3, K) are work arrays."""
+    g = jit_terms(z, X, B, z_init, C, prm, xq, scratch)
+    return prm[_P_A1] * g[0] + prm[_P_A2] * g[1] + prm[_P_A3] * g[2] + prm[_P_A4] * g[3]
+
+
+class JitCost:
+    """L(z) of (7) over z = X[1:-1].ravel(), compiled; the interface of
+    :class:`planner.cost_kernel.CostFunction` (``pack``, ``unpack``, ``poses``, ``terms``,
+    call). ``args`` is the tuple of arrays the compiled functions take after z."""
+
+    def __init__(self, X_init: Array, contacts: Sequence[Contact], params: MethodParams) -> None:
+        X_init = np.asarray(X_init, dtype=float)
+        if X_init.ndim != 2 or X_init.shape[1] != 6 or X_init.shape[0] < 3:
+            raise PlannerError(
+                f"X_init must be (N, 6) with N >= 3 (a via point to move), got {X_init.shape}"
+            )
+        if not np.all(np.isfinite(X_init)):
+            raise PlannerError("X_init must be finite")
+        self.params = params
+        self.n_ctrl = n = X_init.shape[0]
+        self.n_free = 6 * (n - 2)
+        self.start = X_init[0].copy()
+        self.goal = X_init[-1].copy()
+        self.Z_init = X_init[1:-1].copy()
+        self.B = np.ascontiguousarray(basis(n, params.n_q), dtype=float)
+        self.X = np.ascontiguousarray(X_init, dtype=float).copy()  # rows 0 and -1 stay fixed
+        self.z_init = self.Z_init.ravel().copy()
+        self.C = self._contact_array(list(contacts), params)
+        self.n_contacts = self.C.shape[0]
+        p = params
+        prm = np.zeros(_P_LEN)
+        prm[[_P_BETA, _P_GAMMA, _P_SIGMA]] = p.beta_p, p.gamma_p, p.sigma_p
+        prm[[_P_AV, _P_BV, _P_APSI, _P_BPSI, _P_AP, _P_BP]] = (
+            p.a_v, p.b_v, p.a_psi, p.b_psi, p.a_p, p.b_p,
+        )  # fmt: skip
+        prm[[_P_A1, _P_A2, _P_A3, _P_A4]] = p.alpha
+        prm[[_P_WP, _P_WO]] = p.w_p, p.w_o
+        prm[_P_ORIENT] = float(np.any(self.C[:, _C_WO] > 0.0))
+        self.prm = prm
+        self.xq = np.empty((p.n_q, 6))
+        self.scratch = np.empty((3, max(self.n_contacts, 1)))
+        self.args = (self.X, self.B, self.z_init, self.C, self.prm, self.xq, self.scratch)
+
+    @staticmethod
+    def _contact_array(contacts: list[Contact], p: MethodParams) -> Array:
+        """C (K, 16) of the contacts with a force or a moment (others add nothing)."""
+        rows = []
+        for c in contacts:
+            fn, nn = float(np.linalg.norm(c.force)), float(np.linalg.norm(c.moment))
+            has_f, has_n = fn >= WRENCH_EPS, nn >= WRENCH_EPS
+            if not (has_f or has_n):
+                continue
+            row = np.zeros(_C_COLS)
+            row[_C_P : _C_P + 3] = c.position
+            if has_f:
+                row[_C_F : _C_F + 3] = c.force / fn
+            if has_n:
+                row[_C_V : _C_V + 3] = c.moment / nn
+            q = rotvec_to_quat(np.asarray(c.rotvec, dtype=float)[None, :])[0]
+            row[_C_Q : _C_Q + 4] = -q[0], -q[1], -q[2], q[3]
+            row[_C_WP] = p.w1_p if has_f else 0.0
+            row[_C_WO] = p.w1_o if has_n else 0.0
+            row[_C_LNWP] = 1.0 + math.log(row[_C_WP]) if row[_C_WP] > 0 else 0.0
+            rows.append(row)
+        return np.array(rows, dtype=float).reshape(-1, _C_COLS)
+
+    def pack(self, X: Array) -> Array:
+        """Free variables z (6 D,) of control points X (N, 6)."""
+        X = np.asarray(X, dtype=float)
+        if X.shape != (self.n_ctrl, 6):
+            raise PlannerError(f"X must be ({self.n_ctrl}, 6), got {X.shape}")
+        out: Array = X[1:-1].ravel().copy()
+        return out
+
+    def unpack(self, z: Array) -> Array:
+        """Control points X (N, 6) of free variables z, with the fixed start and goal."""
+        return np.vstack([self.start, np.asarray(z, dtype=float).reshape(-1, 6), self.goal])
+
+    def poses(self, z: Array) -> Array:
+        """Evaluation poses x^q (N_q, 6) of free variables z."""
+        out: Array = self.B @ self.unpack(z)
+        return out
+
+    def _z(self, z: Array) -> Array:
+        z = np.ascontiguousarray(z, dtype=float)
+        if z.shape != (self.n_free,):
+            raise PlannerError(f"z must be ({self.n_free},), got {z.shape}")
+        return z
+
+    def terms(self, z: Array) -> tuple[float, float, float, float]:
+        """(G1, G2, G3, G4) at free variables z."""
+        g = jit_terms(self._z(z), *self.args)
+        return float(g[0]), float(g[1]), float(g[2]), float(g[3])
+
+    def __call__(self, z: Array) -> float:
+        """L(z) of (7)."""
+        return float(jit_cost(self._z(z), *self.args))
+
+
+def build_jit_cost(X_init: Array, contacts: Sequence[Contact], params: MethodParams) -> JitCost:
+    """The compiled L(X, C) of (7) over the interior control points (see
+    :func:`planner.cost_kernel.build_cost`; no ``g1_override``: the baseline's joint-space
+    G1 calls a Python IK and stays with the NumPy kernel)."""
+    return JitCost(X_init, contacts, params)
