@@ -2,14 +2,27 @@
 
 Replays the stored contact histories in ``planner/bench_data/`` (recorded on the kinematic
 test executor; N = 3..8 control points, 1..20 contacts). For each it times one correction's
-optimisation (Nelder-Mead with the paper's budget and tolerances, per-kind simplex) with
-the fast objective of :mod:`planner.cost_kernel`, median over ``--repeats`` runs, and the
-same optimisation with the direct transcription :func:`planner.cost.reference_cost` (a new
-SciPy CubicSpline per evaluation, a Python loop over contacts, SciPy Rotation objects).
+optimisation (Nelder-Mead with the paper's budget and tolerances, per-kind simplex), median
+over ``--repeats`` runs, with
+
+* the default optimiser: :class:`planner.optimizer_jit.JitNelderMead` on the compiled
+  objective of :mod:`planner.cost_jit` (``seconds``, ``cpu_seconds``, ``nfev``, ``cost``;
+  also as ``jit_*``);
+* SciPy's Nelder-Mead and :class:`planner.optimizer.LeanNelderMead` on the NumPy kernel of
+  :mod:`planner.cost_kernel` (``scipy_*``, ``lean_*``);
+* SciPy's Nelder-Mead on the direct transcription :func:`planner.cost.reference_cost` (a new
+  SciPy CubicSpline per evaluation, a Python loop over contacts, SciPy Rotation objects;
+  ``reference_*``).
+
+numba compiles the compiled functions on their first call, or loads them from its cache
+(``__pycache__``) when an earlier process compiled them. Before any timing, one warm-up
+optimisation per case is run and not timed, so the timings exclude compilation; the first
+warm-up's wall seconds are reported as ``jit_first_call_seconds`` (compilation or cache
+load, plus one optimisation) with ``jit_compiled`` (False when it came from the cache).
 
 Prints a table, or with ``--json`` the document
-``{"cases": [{"name", "n_ctrl", "n_contacts", "nfev", "cost", "seconds",
-"reference_seconds", "speedup", ...}], "median_seconds", ...}``.
+``{"cases": [{"name", "n_ctrl", "n_contacts", "nfev", "cost", "seconds", "cpu_seconds",
+"reference_seconds", "speedup", ...}], "median_seconds", "median_speedup", ...}``.
 """
 
 from __future__ import annotations
@@ -33,6 +46,7 @@ from numpy.typing import NDArray
 
 from planner.contact import contacts_from_json
 from planner.cost import reference_cost
+from planner.cost_jit import build_jit_cost
 from planner.cost_kernel import build_cost
 from planner.optimizer import (
     LeanNelderMead,
@@ -40,6 +54,7 @@ from planner.optimizer import (
     ScipyNelderMead,
     initial_simplex,
 )
+from planner.optimizer_jit import JitNelderMead, jit_compile_stats
 from planner.params import preset
 
 Array = NDArray[np.float64]
@@ -83,8 +98,11 @@ def bench_case(
     X = np.array(case["X"], dtype=float)
     contacts = contacts_from_json(case["contacts"])
     cost = build_cost(X_init, contacts, params)
+    jit = build_jit_cost(X_init, contacts, params)
     z0 = cost.pack(X)
 
+    _optimise(jit, z0, params, JitNelderMead())  # warm-up: compile or load, untimed
+    fast = [_optimise(jit, z0, params, JitNelderMead()) for _ in range(repeats)]
     runs = [_optimise(cost, z0, params, ScipyNelderMead()) for _ in range(repeats)]
     lean = [_optimise(cost, z0, params, LeanNelderMead()) for _ in range(repeats)]
 
@@ -92,27 +110,39 @@ def bench_case(
         return reference_cost(cost.unpack(z), X_init, contacts, params)
 
     ref = [_optimise(reference, z0, params, ScipyNelderMead()) for _ in range(reference_repeats)]
-    seconds = statistics.median(r[0] for r in runs)
-    ref_seconds = statistics.median(r[0] for r in ref)
+
+    def med(rows: list[tuple[float, int, float, float]], i: int) -> float:
+        return statistics.median(r[i] for r in rows)
+
+    seconds, cpu = med(fast, 0), med(fast, 3)
+    ref_seconds, ref_cpu = med(ref, 0), med(ref, 3)
     return {
         "name": case["name"],
         "n_ctrl": int(X.shape[0]),
         "n_contacts": len(contacts),
-        "nfev": runs[0][1],
-        "cost": runs[0][2],
+        # the default optimiser: compiled Nelder-Mead on the compiled objective
+        "nfev": fast[0][1],
+        "cost": fast[0][2],
         "seconds": seconds,
+        "cpu_seconds": cpu,
         "reference_seconds": ref_seconds,
         "speedup": ref_seconds / seconds,
-        "lean_seconds": statistics.median(r[0] for r in lean),
+        # CPU time of this process: on a shared machine the wall time also counts waiting.
+        "cpu_speedup": ref_cpu / cpu,
+        "us_per_evaluation": 1e6 * seconds / fast[0][1],
+        "jit_seconds": seconds,
+        "jit_cpu_seconds": cpu,
+        "jit_nfev": fast[0][1],
+        "scipy_seconds": med(runs, 0),
+        "scipy_cpu_seconds": med(runs, 3),
+        "scipy_nfev": runs[0][1],
+        "scipy_cost": runs[0][2],
+        "lean_seconds": med(lean, 0),
+        "lean_cpu_seconds": med(lean, 3),
         "lean_nfev": lean[0][1],
         "reference_nfev": ref[0][1],
         "reference_cost": ref[0][2],
-        "us_per_evaluation": 1e6 * seconds / runs[0][1],
-        # CPU time of this process: on a shared machine the wall time also counts waiting.
-        "cpu_seconds": statistics.median(r[3] for r in runs),
-        "lean_cpu_seconds": statistics.median(r[3] for r in lean),
-        "reference_cpu_seconds": statistics.median(r[3] for r in ref),
-        "cpu_speedup": statistics.median(r[3] for r in ref) / statistics.median(r[3] for r in runs),
+        "reference_cpu_seconds": ref_cpu,
     }
 
 
@@ -137,38 +167,54 @@ def run(args: argparse.Namespace) -> int:
     cases = load_cases(args.data)
     if args.case:
         cases = [c for c in cases if c["name"] in set(args.case)]
+    first_call = float("nan")
+    stats_before = jit_compile_stats()
+    if cases:  # the first compiled call: numba compiles or loads its cache (timed alone)
+        params = preset(cases[0]["preset"], **cases[0].get("overrides", {}))
+        jit = build_jit_cost(np.array(cases[0]["X_init"], dtype=float), [], params)
+        t0 = time.perf_counter()
+        _optimise(jit, jit.pack(np.array(cases[0]["X_init"], dtype=float)), params, JitNelderMead())
+        first_call = time.perf_counter() - t0
+    stats_after = jit_compile_stats()
     rows = [bench_case(c, max(1, args.repeats), max(1, args.reference_repeats)) for c in cases]
-    median_seconds = statistics.median(r["seconds"] for r in rows) if rows else float("nan")
+
+    def median(key: str) -> float:
+        return statistics.median(r[key] for r in rows) if rows else float("nan")
+
+    median_seconds = median("seconds")
     doc = {
         "cases": rows,
         "median_seconds": median_seconds,
-        "median_lean_seconds": statistics.median(r["lean_seconds"] for r in rows)
-        if rows
-        else float("nan"),
-        "median_speedup": statistics.median(r["speedup"] for r in rows) if rows else float("nan"),
-        "median_cpu_seconds": statistics.median(r["cpu_seconds"] for r in rows)
-        if rows
-        else float("nan"),
-        "median_lean_cpu_seconds": statistics.median(r["lean_cpu_seconds"] for r in rows)
-        if rows
-        else float("nan"),
+        "median_cpu_seconds": median("cpu_seconds"),
+        "median_speedup": median("speedup"),
+        "median_cpu_speedup": median("cpu_speedup"),
+        "median_scipy_seconds": median("scipy_seconds"),
+        "median_scipy_cpu_seconds": median("scipy_cpu_seconds"),
+        "median_lean_seconds": median("lean_seconds"),
+        "median_lean_cpu_seconds": median("lean_cpu_seconds"),
+        "jit_first_call_seconds": first_call,
+        "jit_compiled": stats_after["compiled"] > stats_before["compiled"],
         "target_median_seconds": TARGET_MEDIAN_SECONDS,
         "target_speedup": TARGET_SPEEDUP,
     }
     if args.json:
         print(json.dumps(doc, indent=2))
         return 0
-    head = f"{'case':<14}{'N':>3}{'C':>4}{'nfev':>7}{'cost':>10}{'s/opt':>9}{'lean':>9}"
-    print(head + f"{'ref s':>9}{'speedup':>9}{'us/eval':>9}")
+    head = f"{'case':<14}{'N':>3}{'C':>4}{'nfev':>7}{'cost':>10}{'s/opt':>9}{'cpu s':>9}"
+    print(head + f"{'scipy s':>9}{'ref s':>9}{'speedup':>9}{'us/eval':>9}")
     for r in rows:
         print(
             f"{r['name']:<14}{r['n_ctrl']:>3}{r['n_contacts']:>4}{r['nfev']:>7}{r['cost']:>10.3f}"
-            f"{r['seconds']:>9.4f}{r['lean_seconds']:>9.4f}{r['reference_seconds']:>9.3f}"
-            f"{r['speedup']:>9.1f}{r['us_per_evaluation']:>9.1f}"
+            f"{r['seconds']:>9.4f}{r['cpu_seconds']:>9.4f}{r['scipy_seconds']:>9.4f}"
+            f"{r['reference_seconds']:>9.3f}{r['speedup']:>9.1f}{r['us_per_evaluation']:>9.1f}"
         )
     print(
+        f"first compiled call {first_call:.2f} s "
+        f"({'compiled' if doc['jit_compiled'] else 'loaded from the numba cache'}; not timed above)"
+    )
+    print(
         f"median CPU seconds per optimisation {doc['median_cpu_seconds']:.4f} "
-        f"(lean Nelder-Mead {doc['median_lean_cpu_seconds']:.4f})"
+        f"(SciPy Nelder-Mead on the NumPy kernel {doc['median_scipy_cpu_seconds']:.4f})"
     )
     print(
         f"median seconds per optimisation {median_seconds:.4f} "

@@ -14,10 +14,12 @@ from numpy.typing import NDArray
 
 from planner.baseline import IK, build_baseline_cost
 from planner.contact import Contact
+from planner.cost_jit import JitCost, build_jit_cost
 from planner.cost_kernel import CostFunction, build_cost
 from planner.errors import PlannerError
 from planner.insertion import decide_insertion, insert_control_point
 from planner.optimizer import Optimizer, initial_simplex, make_optimizer
+from planner.optimizer_jit import JitNelderMead
 from planner.params import MethodParams
 
 Array = NDArray[np.float64]
@@ -55,9 +57,18 @@ def build_method_cost(
     params: MethodParams,
     method: str = "proposed",
     ik: IK | None = None,
-) -> CostFunction:
-    """The objective of ``method`` ("proposed" or "baseline"; the baseline needs ``ik``)."""
+    *,
+    compiled: bool = False,
+) -> CostFunction | JitCost:
+    """The objective of ``method`` ("proposed" or "baseline"; the baseline needs ``ik``).
+
+    ``compiled``: the proposed method's objective as :class:`planner.cost_jit.JitCost` (for
+    :class:`planner.optimizer_jit.JitNelderMead`); the baseline's calls a Python IK and is
+    always the NumPy kernel's.
+    """
     if method == "proposed":
+        if compiled:
+            return build_jit_cost(X_init, contacts, params)
         return build_cost(X_init, contacts, params)
     if method == "baseline":
         if ik is None:
@@ -78,9 +89,11 @@ def correct(
     """Correct control points X (N, 6) against the contact history (paper (6)).
 
     Start and goal stay fixed; the N - 2 interior points are optimised by Nelder-Mead from
-    X with maxfev = maxfev_per_dof * D. With only start and goal (N = 2) there is nothing to
-    move, so the segment's midpoint is inserted first (into X and X_init). Afterwards the
-    insertion test of 4.5 may add one point (``params.insertion``).
+    X with maxfev = maxfev_per_dof * D, by ``optimizer`` or the one ``params.optimizer``
+    names (by default the compiled one, on the compiled objective). With only start and
+    goal (N = 2) there is nothing to move, so the segment's midpoint is inserted first (into
+    X and X_init). Afterwards the insertion test of 4.5 may add one point
+    (``params.insertion``).
     """
     t0 = time.perf_counter()
     X = np.array(X, dtype=float)
@@ -92,10 +105,13 @@ def correct(
         X = np.vstack([X[0], 0.5 * (X[0] + X[1]), X[1]])
         X_init = np.vstack([X_init[0], 0.5 * (X_init[0] + X_init[1]), X_init[1]])
         inserted, index = True, 1
-    cost = build_method_cost(X_init, contacts, params, method, ik)
+    opt = optimizer if optimizer is not None else make_optimizer(params)
+    # The compiled optimiser runs a compiled objective; given a Python callable (the
+    # baseline's) it takes the same steps in Python (LeanNelderMead).
+    compiled = isinstance(opt, JitNelderMead)
+    cost = build_method_cost(X_init, contacts, params, method, ik, compiled=compiled)
     z0 = cost.pack(X)
     d = X.shape[0] - 2
-    opt = optimizer if optimizer is not None else make_optimizer(params)
     res = opt.minimize(
         cost,
         initial_simplex(z0, params),

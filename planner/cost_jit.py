@@ -40,7 +40,7 @@ from planner.spline import basis
 
 Array = NDArray[np.float64]
 
-__all__ = ["JitCost", "build_jit_cost", "jit_cost", "jit_terms"]
+__all__ = ["JitCost", "acos_", "atan2_pos", "build_jit_cost", "jit_cost", "jit_terms"]
 
 # Columns of the contact array C (K, 16).
 _C_P = 0  # position p^c, 3
@@ -68,6 +68,51 @@ _FLOOR_VALUE = math.exp(_EXP_FLOOR)
 _HALF_AXIS_EPS = 0.5 * AXIS_UNDEFINED_BELOW_RAD
 
 
+# Cephes' arctan: x + x^3 P(x^2) / Q(x^2) on [0, 0.66] (peak relative error 2.6e-18), after
+# reducing from [0.66, tan(3 pi / 8)] and beyond; Q's leading coefficient is 1.
+_ATAN_P = (
+    -8.750608600031904122785e-1,
+    -1.615753718733365076637e1,
+    -7.500855792314704667340e1,
+    -1.228866684490136173410e2,
+    -6.485021904942025371773e1,
+)
+_ATAN_Q = (
+    2.485846490142306297962e1,
+    1.650270098316988542046e2,
+    4.328810604912902668951e2,
+    4.853903996359136964868e2,
+    1.945506571482613964425e2,
+)
+_MOREBITS = 6.123233995736765886130e-17
+_T3P8 = 2.41421356237309504880  # tan(3 pi / 8)
+
+
+@numba.njit(cache=True)
+def atan2_pos(y: float, x: float) -> float:
+    """atan2(y, x) for y, x >= 0 (not both 0), rad; Cephes' reduction and rational core,
+    about three times faster than the C library's here and within 2 ulp of it."""
+    if y > _T3P8 * x:
+        base, t, more = 0.5 * math.pi, -x / y, _MOREBITS
+    elif y > 0.66 * x:
+        base, t, more = 0.25 * math.pi, (y - x) / (y + x), 0.5 * _MOREBITS
+    else:
+        if y == 0.0:
+            return 0.0
+        base, t, more = 0.0, y / x, 0.0
+    z = t * t
+    p = (((_ATAN_P[0] * z + _ATAN_P[1]) * z + _ATAN_P[2]) * z + _ATAN_P[3]) * z + _ATAN_P[4]
+    q = ((((z + _ATAN_Q[0]) * z + _ATAN_Q[1]) * z + _ATAN_Q[2]) * z + _ATAN_Q[3]) * z
+    q += _ATAN_Q[4]
+    return base + ((t * (z * p / q) + t) + more)
+
+
+@numba.njit(cache=True)
+def acos_(c: float) -> float:
+    """arccos(c) for c in [-1, 1] as 2 atan2(sqrt(1 - c), sqrt(1 + c)), rad."""
+    return 2.0 * atan2_pos(math.sqrt(1.0 - c), math.sqrt(1.0 + c))
+
+
 @numba.njit(cache=True)
 def _fill_poses(z: Array, X: Array, B: Array, xq: Array) -> None:
     """X[1:-1] = z (rows of 6), then xq = B @ X (N_q, 6)."""
@@ -84,36 +129,60 @@ def _fill_poses(z: Array, X: Array, B: Array, xq: Array) -> None:
 
 
 @numba.njit(cache=True)
+def _orientation(c: int, C: Array, qx: float, qy: float, qz: float, qw: float, prm: Array) -> float:
+    """h^v + h^psi of (20) for contact c at the pose quaternion q."""
+    bx, by, bz, bw = C[c, _C_Q], C[c, _C_Q + 1], C[c, _C_Q + 2], C[c, _C_Q + 3]
+    # q^q (x) conj(q^c), [x, y, z, w]
+    vx = qw * bx + bw * qx + qy * bz - qz * by
+    vy = qw * by + bw * qy + qz * bx - qx * bz
+    vz = qw * bz + bw * qz + qx * by - qy * bx
+    w = qw * bw - qx * bx - qy * by - qz * bz
+    sv = math.sqrt(vx * vx + vy * vy + vz * vz)
+    half_psi = atan2_pos(sv, abs(w))
+    if half_psi < _HALF_AXIS_EPS:
+        cos_t = -1.0  # no axis: theta = pi
+    else:
+        dot = vx * C[c, _C_V] + vy * C[c, _C_V + 1] + vz * C[c, _C_V + 2]
+        cos_t = dot / math.copysign(sv + 1e-300, w)
+        cos_t = min(max(cos_t, -1.0), 1.0)
+    theta = acos_(cos_t)
+    h_v = 1.0 / (1.0 + math.exp(-prm[_P_AV] * (theta - prm[_P_BV])))
+    h_psi = 1.0 / (1.0 + math.exp(prm[_P_APSI] * (2.0 * half_psi - prm[_P_BPSI])))
+    return h_v + h_psi
+
+
+@numba.njit(cache=True)
 def _g1_total(xq: Array, C: Array, prm: Array, scratch: Array) -> float:
-    """G1 of (8): the sum over poses of the max over contacts of g1 (9), (10), (20)."""
+    """G1 of (8): the sum over poses of the max over contacts of g1 (9), (10), (20).
+
+    Per pose: every contact's position term (a lower bound of its g1); then the nearest
+    contact with a moment in full; then the distance beyond which w1^o h^p <= (best -
+    max w1^p g1^p) / 2, past which no contact can raise the max (h^v + h^psi <= 2); the
+    contacts within it get h^p, and the full orientation term where w1^p g1^p + 2 w1^o h^p
+    still exceeds the best value so far.
+    """
     K = C.shape[0]
     beta, gamma, sigma = prm[_P_BETA], prm[_P_GAMMA], prm[_P_SIGMA]
-    a_v, b_v, a_psi, b_psi = prm[_P_AV], prm[_P_BV], prm[_P_APSI], prm[_P_BPSI]
     a_p, b_p = prm[_P_AP], prm[_P_BP]
     orient = prm[_P_ORIENT] != 0.0
     inv_g = 1.0 / gamma
     half = 0.5 * beta * inv_g
     inv_s2 = 1.0 / (sigma * sigma)
     gp = scratch[0]
-    hp = scratch[1]
-    ub = scratch[2]
+    d2s = scratch[1]
     total = 0.0
     for k in range(xq.shape[0]):
         px, py, pz = xq[k, 0], xq[k, 1], xq[k, 2]
-        qx = qy = qz = qw = 0.0
-        if orient:
-            rx, ry, rz = xq[k, 3], xq[k, 4], xq[k, 5]
-            a = math.sqrt(rx * rx + ry * ry + rz * rz)
-            sk = math.sin(0.5 * a) / max(a, 1e-300)
-            qx, qy, qz, qw = rx * sk, ry * sk, rz * sk, math.cos(0.5 * a)
         best = 0.0
-        top = -1
-        top_ub = -1.0
+        near = -1
+        near_d2 = np.inf
+        gp_max = 0.0  # the largest position term among contacts with a moment
         for c in range(K):
             dx = px - C[c, _C_P]
             dy = py - C[c, _C_P + 1]
             dz = pz - C[c, _C_P + 2]
             d2 = dx * dx + dy * dy + dz * dz
+            d2s[c] = d2
             # position term w1^p g1^p: plateau bump along f_hat times a Gaussian across it
             g = _FLOOR_VALUE
             if C[c, _C_WP] > 0.0:
@@ -128,38 +197,36 @@ def _g1_total(xq: Array, C: Array, prm: Array, scratch: Array) -> float:
             if g > best:
                 best = g  # g1 >= w1^p g1^p: a lower bound of the max
             if orient and C[c, _C_WO] > 0.0:
-                h = C[c, _C_WO] / (1.0 + math.exp(a_p * (math.sqrt(d2) - b_p)))  # w1^o h^p
-                hp[c] = h
-                u = g + h * 2.0  # h^v + h^psi <= 2
-                ub[c] = u
-                if u > top_ub:
-                    top_ub, top = u, c
+                if d2 < near_d2:
+                    near, near_d2 = c, d2
+                if g > gp_max:
+                    gp_max = g
+        if near >= 0:
+            rx, ry, rz = xq[k, 3], xq[k, 4], xq[k, 5]
+            a = math.sqrt(rx * rx + ry * ry + rz * rz)
+            sk = math.sin(0.5 * a) / max(a, 1e-300)
+            qx, qy, qz, qw = rx * sk, ry * sk, rz * sk, math.cos(0.5 * a)
+            w_o = C[near, _C_WO]
+            h = w_o / (1.0 + math.exp(a_p * (math.sqrt(near_d2) - b_p)))  # w1^o h^p
+            g = gp[near] + h * _orientation(near, C, qx, qy, qz, qw, prm)
+            if g > best:
+                best = g
+            # w1^o h^p(z) <= T for z >= z_T; a margin of 1e-9 m covers the rounding
+            T = 0.5 * (best - gp_max)
+            if w_o <= T:
+                d2_skip = -1.0  # h^p < w1^o <= T everywhere: no other contact matters
+            elif T <= 0.0:
+                d2_skip = np.inf
             else:
-                ub[c] = -1.0  # no orientation term: g1 = w1^p g1^p, already in best
-        if top >= 0:
-            # orientation terms, the contact of the largest bound first
-            for j in range(-1, K):
-                c = top if j < 0 else j
-                if (j >= 0 and c == top) or ub[c] <= best:
+                z_t = b_p + math.log(w_o / T - 1.0) / a_p + 1e-9
+                d2_skip = z_t * z_t if z_t > 0.0 else -1.0
+            for c in range(K):
+                if c == near or C[c, _C_WO] <= 0.0 or d2s[c] >= d2_skip:
                     continue
-                bx, by, bz, bw = C[c, _C_Q], C[c, _C_Q + 1], C[c, _C_Q + 2], C[c, _C_Q + 3]
-                # q^q (x) conj(q^c), [x, y, z, w]
-                vx = qw * bx + bw * qx + qy * bz - qz * by
-                vy = qw * by + bw * qy + qz * bx - qx * bz
-                vz = qw * bz + bw * qz + qx * by - qy * bx
-                w = qw * bw - qx * bx - qy * by - qz * bz
-                sv = math.sqrt(vx * vx + vy * vy + vz * vz)
-                half_psi = math.atan2(sv, abs(w))
-                if half_psi < _HALF_AXIS_EPS:
-                    cos_t = -1.0  # no axis: theta = pi
-                else:
-                    dot = vx * C[c, _C_V] + vy * C[c, _C_V + 1] + vz * C[c, _C_V + 2]
-                    cos_t = dot / math.copysign(sv + 1e-300, w)
-                    cos_t = min(max(cos_t, -1.0), 1.0)
-                theta = math.acos(cos_t)
-                h_v = 1.0 / (1.0 + math.exp(-a_v * (theta - b_v)))
-                h_psi = 1.0 / (1.0 + math.exp(a_psi * (2.0 * half_psi - b_psi)))
-                g = gp[c] + hp[c] * (h_v + h_psi)
+                h = C[c, _C_WO] / (1.0 + math.exp(a_p * (math.sqrt(d2s[c]) - b_p)))
+                if gp[c] + h * 2.0 <= best:  # h^v + h^psi <= 2
+                    continue
+                g = gp[c] + h * _orientation(c, C, qx, qy, qz, qw, prm)
                 if g > best:
                     best = g
         total += best
@@ -222,7 +289,7 @@ def jit_terms(
 def jit_cost(
     z: Array, X: Array, B: Array, z_init: Array, C: Array, prm: Array, xq: Array, scratch: Array
 ) -> float:
-    """L(z) of (7); X (N, 6), xq (N_q, 6) and scratch (3, K) are work arrays."""
+    """L(z) of (7); X (N, 6), xq (N_q, 6) and scratch (2, K) are work arrays."""
     g = jit_terms(z, X, B, z_init, C, prm, xq, scratch)
     return prm[_P_A1] * g[0] + prm[_P_A2] * g[1] + prm[_P_A3] * g[2] + prm[_P_A4] * g[3]
 
@@ -262,7 +329,7 @@ class JitCost:
         prm[_P_ORIENT] = float(np.any(self.C[:, _C_WO] > 0.0))
         self.prm = prm
         self.xq = np.empty((p.n_q, 6))
-        self.scratch = np.empty((3, max(self.n_contacts, 1)))
+        self.scratch = np.empty((2, max(self.n_contacts, 1)))
         self.args = (self.X, self.B, self.z_init, self.C, self.prm, self.xq, self.scratch)
 
     @staticmethod

@@ -23,7 +23,7 @@ from planner.errors import PlannerError
 __all__ = ["PRESETS", "MethodParams", "preset", "preset_names"]
 
 SimplexKind = Literal["per_kind", "matlab"]
-OptimizerKind = Literal["scipy", "lean"]
+OptimizerKind = Literal["jit", "scipy", "lean"]
 
 
 @dataclass(frozen=True)
@@ -53,9 +53,11 @@ class MethodParams:
     fatol: float = 1e-4
     xatol: float = 1e-4
     simplex: SimplexKind = "per_kind"
-    # "scipy": scipy.optimize.minimize(method="Nelder-Mead"); "lean": the same algorithm
-    # step for step with less overhead (planner.optimizer.LeanNelderMead).
-    optimizer: OptimizerKind = "scipy"
+    # "jit": SciPy's Nelder-Mead compiled with the compiled objective
+    # (planner.optimizer_jit.JitNelderMead); "scipy": scipy.optimize.minimize(method=
+    # "Nelder-Mead") on the NumPy kernel; "lean": the same algorithm step for step in Python
+    # (planner.optimizer.LeanNelderMead). All three take the same steps.
+    optimizer: OptimizerKind = "jit"
     step_position_m: float = 0.05
     step_orientation_rad: float = 0.3
     # Baseline (5.2): width of the joint-space Gaussian (29).
@@ -89,8 +91,10 @@ class MethodParams:
             raise PlannerError(f"maxfev_per_dof must be an integer >= 1, got {self.maxfev_per_dof}")
         if self.simplex not in ("per_kind", "matlab"):
             raise PlannerError(f"simplex must be 'per_kind' or 'matlab', got {self.simplex!r}")
-        if self.optimizer not in ("scipy", "lean"):
-            raise PlannerError(f"optimizer must be 'scipy' or 'lean', got {self.optimizer!r}")
+        if self.optimizer not in ("jit", "scipy", "lean"):
+            raise PlannerError(
+                f"optimizer must be 'jit', 'scipy' or 'lean', got {self.optimizer!r}"
+            )
 
     def replace(self, **changes: Any) -> MethodParams:
         """A copy with some fields changed (validated again); unknown names are an error."""

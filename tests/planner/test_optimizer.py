@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import scipy.optimize
 
+from planner import optimizer_jit
 from planner.contact import Contact
 from planner.correction import correct
 from planner.cost import build_cost
@@ -22,9 +23,39 @@ def _line(n: int) -> np.ndarray:
     return X
 
 
+def _check_paper_settings(maxfev: int, fatol: float, xatol: float, sim: np.ndarray) -> None:
+    assert maxfev == 2000 * 2 and fatol == 1e-4 and xatol == 1e-4
+    assert sim.shape == (13, 12)
+    steps = np.diag(sim[1:] - sim[0])
+    np.testing.assert_allclose(steps, [0.05] * 3 + [0.3] * 3 + [0.05] * 3 + [0.3] * 3)
+
+
+def test_default_optimizer_gets_paper_budget_and_tolerances(monkeypatch) -> None:
+    """correct() with default params runs the compiled Nelder-Mead on the compiled cost with
+    maxfev = 2000 D, fatol = xatol = 1e-4 and a per-kind simplex (D = 2 via points)."""
+    calls: list[tuple[Any, ...]] = []
+    real = optimizer_jit._nelder_mead
+
+    def spy(simplex, maxfev, fatol, xatol, *args):
+        calls.append((simplex, maxfev, fatol, xatol))
+        return real(simplex, maxfev, fatol, xatol, *args)
+
+    monkeypatch.setattr(optimizer_jit, "_nelder_mead", spy)
+    scipy_calls: list[Any] = []
+    monkeypatch.setattr(scipy.optimize, "minimize", lambda *a, **k: scipy_calls.append(a))
+    assert preset("part_extraction").optimizer == "jit"
+    X = _line(4)
+    c = Contact(np.r_[0.2, 0, 0.3, 0, 0, 0], [-10, 0, 0, 0, 0, 1.0])
+    rep = correct(X, X, [c], preset("part_extraction"))
+    assert len(calls) == 1 and not scipy_calls
+    sim, maxfev, fatol, xatol = calls[0]
+    _check_paper_settings(maxfev, fatol, xatol, sim)
+    assert rep.nfev <= 4000 and rep.cost_after < rep.cost_before
+
+
 def test_nelder_mead_is_called_with_paper_budget_and_tolerances(monkeypatch) -> None:
-    """correct() calls scipy.optimize.minimize(method="Nelder-Mead") with maxfev = 2000 D,
-    fatol = xatol = 1e-4 and a per-kind initial simplex (D = 2 via points here)."""
+    """With optimizer="scipy", correct() calls scipy.optimize.minimize(method="Nelder-Mead")
+    with maxfev = 2000 D, fatol = xatol = 1e-4 and a per-kind initial simplex (D = 2)."""
     calls: list[dict[str, Any]] = []
     real = scipy.optimize.minimize
 
@@ -35,16 +66,12 @@ def test_nelder_mead_is_called_with_paper_budget_and_tolerances(monkeypatch) -> 
     monkeypatch.setattr(scipy.optimize, "minimize", spy)
     X = _line(4)
     c = Contact(np.r_[0.2, 0, 0.3, 0, 0, 0], [-10, 0, 0, 0, 0, 1.0])
-    rep = correct(X, X, [c], preset("part_extraction"))
+    rep = correct(X, X, [c], preset("part_extraction", optimizer="scipy"))
     assert len(calls) == 1
     kw = calls[0]
     assert kw["method"] == "Nelder-Mead"
     opts = kw["options"]
-    assert opts["maxfev"] == 2000 * 2 and opts["fatol"] == 1e-4 and opts["xatol"] == 1e-4
-    sim = opts["initial_simplex"]
-    assert sim.shape == (13, 12)
-    steps = np.diag(sim[1:] - sim[0])
-    np.testing.assert_allclose(steps, [0.05] * 3 + [0.3] * 3 + [0.05] * 3 + [0.3] * 3)
+    _check_paper_settings(opts["maxfev"], opts["fatol"], opts["xatol"], opts["initial_simplex"])
     assert rep.nfev <= 4000 and rep.cost_after < rep.cost_before
 
 
@@ -97,7 +124,7 @@ def test_lean_optimizer_is_chosen_by_parameter_and_gives_the_same_correction() -
     """params.optimizer = "lean" runs LeanNelderMead, with the same corrected X as SciPy's."""
     X = _line(4)
     c = Contact(np.r_[0.2, 0, 0.3, 0, 0, 0], [-10, 0, 0, 0, 0, 1.0])
-    a = correct(X, X, [c], preset("part_extraction"))
+    a = correct(X, X, [c], preset("part_extraction", optimizer="scipy"))
     b = correct(X, X, [c], preset("part_extraction", optimizer="lean"))
     np.testing.assert_array_equal(a.X, b.X)
     assert a.nfev == b.nfev
