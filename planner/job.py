@@ -31,6 +31,7 @@ from planner.remote import (
 )
 from planner.spline import path_length
 from planner.store import RunStore
+from planner.workspace import Workspace, WorkspaceGuard
 from protocol.messages import JobEvent, JobRequest
 from scenes.task import TaskError, TaskSpec, load_task
 
@@ -186,6 +187,7 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
         )
         follower.wait_for_executor()
         ik = _baseline_ik(ctx, task) if request.method == "baseline" else None
+        guard = _workspace_guard(ctx)
         result = run_correction_loop(
             np.asarray(task.control_points, dtype=float),
             params,
@@ -195,6 +197,7 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
             max_attempts=request.max_attempts,
             on_event=progress.on_loop,
             state=state,
+            optimizer=guard,
         )
     except RunStoppedError as exc:
         ctx.store.set_status(ctx.run_id, "interrupted")
@@ -219,6 +222,16 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
         summary=summary,
     )
     return summary
+
+
+def _workspace_guard(ctx: JobContext) -> WorkspaceGuard | None:
+    """Keep corrected paths inside the executor's published workspace (planner.workspace)."""
+    info = ctx.link.info(timeout_s=5.0)
+    if info is None or info.workspace is None:
+        return None
+    w = info.workspace
+    center = (float(w.center[0]), float(w.center[1]), float(w.center[2]))
+    return WorkspaceGuard(Workspace(center, w.radius_m, w.z_min_m))
 
 
 def _baseline_ik(ctx: JobContext, task: TaskSpec) -> Callable[[np.ndarray], np.ndarray]:

@@ -23,6 +23,7 @@ from protocol.messages import (
     Message,
     Result,
     Trajectory,
+    WorkspaceLimits,
 )
 
 __all__ = [
@@ -47,6 +48,7 @@ __all__ = [
     "Trajectory",
     "ValidationError",
     "VersionError",
+    "WorkspaceLimits",
     "decode",
     "encode",
     "from_map",

@@ -286,6 +286,21 @@ class CommandReply(Message):
     reason: str = Field(default="", max_length=4096)
 
 
+class WorkspaceLimits(_Strict):
+    """Where the executor lets the TCP go: a reach sphere above a floor (base frame).
+
+    A trajectory with a sample outside is rejected before motion; a planner that knows these
+    limits keeps its paths inside them.
+    """
+
+    center: Annotated[list[Float], BeforeValidator(_as_list), Field(min_length=3, max_length=3)]
+    """Centre of the reach sphere (the shoulder), m."""
+    radius_m: PositiveFloat
+    """Reach about ``center``, m."""
+    z_min_m: Float
+    """Lowest allowed TCP height, m."""
+
+
 class ExecutorInfo(Message):
     """Static description of an executor, answered by its ``info`` queryable."""
 
@@ -302,6 +317,8 @@ class ExecutorInfo(Message):
     """Optional capabilities, e.g. ``reset_scene``, ``noise``."""
     scene: str | None = None
     """Loaded scene (simulators), else None."""
+    workspace: WorkspaceLimits | None = None
+    """TCP limits checked before motion, if the executor publishes them."""
 
     @model_validator(mode="after")
     def _rows_match_dof(self) -> ExecutorInfo:

@@ -39,6 +39,7 @@ from protocol.messages import (
     Mode,
     Result,
     Trajectory,
+    WorkspaceLimits,
 )
 from simulator.arm import DOF, JOINT_LIMITS, PAPER_DH, ROBOT_NAME
 from simulator.follow import (
@@ -218,6 +219,11 @@ class MujocoExecutor(Executor):
             dh=[list(row) for row in PAPER_DH],
             features=["reset_scene", "noise"],
             scene=self.scene,
+            workspace=WorkspaceLimits(
+                center=list(self.workspace.center),
+                radius_m=self.workspace.radius,
+                z_min_m=self.workspace.z_min,
+            ),
         )
 
     def configure(self, cmd: Command) -> CommandReply:

@@ -1,0 +1,97 @@
+"""Keeping corrected paths inside the executor's workspace (ours, not the paper's).
+
+The paper's cost knows nothing of the arm's reach, and a correction can move a path out of it;
+the executor then rejects the trajectory before moving (a safety check every executor keeps),
+and the run learns nothing. An executor that publishes its workspace (``ExecutorInfo.workspace``:
+a reach sphere about the shoulder above a floor) lets the planner keep the path inside.
+
+``WorkspaceGuard`` wraps the optimiser: it first runs the paper's optimisation unchanged; only
+if the optimum's path leaves the workspace (less a margin) does it optimise again from the same
+start with a penalty on the evaluation poses outside it. So when the workspace does not bind,
+results are exactly the paper's method.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from planner.optimizer import LeanNelderMead, Optimizer, OptimResult, ScipyNelderMead
+from planner.spline import basis
+
+Array = NDArray[np.float64]
+
+PENALTY_PER_M = 1.0e3
+"""Cost added per metre of violation summed over evaluation poses: far above any G1-G4 change."""
+
+
+@dataclass(frozen=True)
+class Workspace:
+    """TCP positions allowed: within ``radius_m`` of ``center`` (base frame, m), z >= ``z_min_m``.
+
+    ``margin_m`` keeps the planned path this far inside, for the tracking and sampling
+    differences between the planner's spline and the executor's samples.
+    """
+
+    center: tuple[float, float, float]
+    radius_m: float
+    z_min_m: float
+    margin_m: float = 0.02
+
+    def violation(self, positions: Array) -> Array:
+        """Per position (M, 3) how far (m) it is outside the shrunk workspace, 0 inside."""
+        dist = np.linalg.norm(positions - np.asarray(self.center), axis=1)  # (M,)
+        out_reach = np.maximum(0.0, dist - (self.radius_m - self.margin_m))
+        below = np.maximum(0.0, (self.z_min_m + self.margin_m) - positions[:, 2])
+        return out_reach + below
+
+    def path_violation(self, X: Array, n_samples: int = 201) -> float:
+        """Summed violation (m) of the spline through control points X (N, 6)."""
+        p = basis(X.shape[0], n_samples) @ X[:, :3]  # (n_samples, 3)
+        return float(self.violation(p).sum())
+
+
+class WorkspaceGuard:
+    """An Optimizer that keeps the optimum's path inside ``workspace`` (see module docstring).
+
+    ``fun`` must expose ``unpack(z) -> X (N, 6)`` (the planner's cost functions do).
+    """
+
+    def __init__(
+        self,
+        workspace: Workspace,
+        inner: Optimizer | None = None,
+        fallback: Optimizer | None = None,
+    ) -> None:
+        self.workspace = workspace
+        self.inner = inner
+        self.fallback = fallback if fallback is not None else LeanNelderMead()
+        self.engaged = 0
+        """How many optimisations needed the penalty (for logs and tests)."""
+
+    def minimize(
+        self,
+        fun: Callable[[Array], float],
+        simplex: Array,
+        *,
+        maxfev: int,
+        fatol: float,
+        xatol: float,
+    ) -> OptimResult:
+        """Minimise ``fun``; re-minimise with the workspace penalty if the optimum leaves it."""
+        inner = self.inner if self.inner is not None else ScipyNelderMead()
+        res = inner.minimize(fun, simplex, maxfev=maxfev, fatol=fatol, xatol=xatol)
+        unpack = fun.unpack  # type: ignore[attr-defined]
+        if self.workspace.path_violation(unpack(res.x)) == 0.0:
+            return res
+        self.engaged += 1
+
+        def guarded(z: Array) -> float:
+            return float(fun(z)) + PENALTY_PER_M * self.workspace.path_violation(unpack(z), 101)
+
+        again = self.fallback.minimize(guarded, simplex, maxfev=maxfev, fatol=fatol, xatol=xatol)
+        # Report the method's own cost at the guarded optimum, so costs stay comparable.
+        return again._replace(fun=float(fun(again.x)), nfev=res.nfev + again.nfev)
