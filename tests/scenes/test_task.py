@@ -117,11 +117,18 @@ def test_yarn_cone_matches_its_generator():
     """The yarn cone in task.json is exactly scenes.shapes.hollow_cone_staves' output."""
     task = load_task("yarn_cone_removal")
     want = hollow_cone_staves(
-        radius_start=0.05, radius_end=0.10, length=0.16, bore_radius=0.035, z0=0.005
+        radius_start=0.05,
+        radius_end=0.10,
+        length=0.16,
+        bore_radius=0.025,
+        bore_radius_end=0.05,
+        z0=0.005,
+        friction=0.2,
     )
     assert len(task.held_object) == len(want) == 24
     for got, ref in zip(task.held_object, want, strict=True):
         assert got.type == ref["type"]
+        assert got.friction == ref["friction"] == 0.2
         assert got.size == pytest.approx(ref["size"], abs=1e-6)
         assert got.pos == pytest.approx(ref["pos"], abs=1e-6)
         assert got.quat_xyzw == pytest.approx(ref["quat_xyzw"], abs=1e-8)
