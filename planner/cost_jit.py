@@ -40,7 +40,15 @@ from planner.spline import basis
 
 Array = NDArray[np.float64]
 
-__all__ = ["JitCost", "acos_", "atan2_pos", "build_jit_cost", "jit_cost", "jit_terms"]
+__all__ = [
+    "JitCost",
+    "acos_",
+    "atan2_pos",
+    "build_jit_cost",
+    "jit_cost",
+    "jit_terms",
+    "nelder_mead",
+]
 
 # Columns of the contact array C (K, 16).
 _C_P = 0  # position p^c, 3
@@ -292,6 +300,176 @@ def jit_cost(
     """L(z) of (7); X (N, 6), xq (N_q, 6) and scratch (2, K) are work arrays."""
     g = jit_terms(z, X, B, z_init, C, prm, xq, scratch)
     return prm[_P_A1] * g[0] + prm[_P_A2] * g[1] + prm[_P_A3] * g[2] + prm[_P_A4] * g[3]
+
+
+# --- Nelder-Mead (planner.optimizer_jit) ------------------------------------------------
+
+
+@numba.njit(cache=True)
+def _less(a: float, b: float) -> bool:
+    """a before b in NumPy's sort order (NaN last)."""
+    return a < b or (b != b and a == a)
+
+
+@numba.njit(cache=True)
+def _sort_simplex(sim: Array, fsim: Array, order: NDArray[np.int64], tmp: Array) -> None:
+    """Sort the vertices by value, in place; stable (insertion sort of the indices)."""
+    m = fsim.shape[0]
+    for i in range(m):
+        order[i] = i
+    for i in range(1, m):
+        o = order[i]
+        v = fsim[o]
+        j = i
+        while j > 0 and _less(v, fsim[order[j - 1]]):
+            order[j] = order[j - 1]
+            j -= 1
+        order[j] = o
+    n = sim.shape[1]
+    for i in range(m):
+        tmp[i, n] = fsim[order[i]]
+        for k in range(n):
+            tmp[i, k] = sim[order[i], k]
+    for i in range(m):
+        fsim[i] = tmp[i, n]
+        for k in range(n):
+            sim[i, k] = tmp[i, k]
+
+
+@numba.njit(cache=True)
+def _converged(sim: Array, fsim: Array, fatol: float, xatol: float) -> bool:
+    """SciPy's test: max|sim[1:] - sim[0]| <= xatol and max|f[0] - f[1:]| <= fatol (a NaN
+    in either maximum fails it, as with np.max)."""
+    m, n = sim.shape
+    dx = 0.0
+    for i in range(1, m):
+        for k in range(n):
+            d = abs(sim[i, k] - sim[0, k])
+            if not d <= dx:  # also takes a NaN
+                dx = d
+    if not dx <= xatol:
+        return False
+    df = 0.0
+    for i in range(1, m):
+        d = abs(fsim[0] - fsim[i])
+        if not d <= df:
+            df = d
+    return df <= fatol
+
+
+@numba.njit(cache=True)
+def nelder_mead(
+    simplex: Array,
+    maxfev: int,
+    fatol: float,
+    xatol: float,
+    X: Array,
+    B: Array,
+    z_init: Array,
+    C: Array,
+    prm: Array,
+    xq: Array,
+    scratch: Array,
+) -> tuple[Array, float, int, int, bool]:
+    """SciPy's Nelder-Mead on jit_cost(., X, B, z_init, C, prm, xq, scratch); returns
+    (x, fun, nfev, nit, converged). See :mod:`planner.optimizer_jit`; it lives here so that
+    numba's cache, invalidated per defining file, never pairs it with a stale objective."""
+    rho, chi, psi, sigma = 1.0, 2.0, 0.5, 0.5
+    sim = simplex.copy()
+    m, n = sim.shape
+    fsim = np.full(m, np.inf)
+    order = np.empty(m, dtype=np.int64)
+    tmp = np.empty((m, n + 1))
+    xbar = np.empty(n)
+    xr = np.empty(n)
+    xe = np.empty(n)
+    xc = np.empty(n)
+    nfev = 0
+    for k in range(m):
+        if nfev >= maxfev:
+            break
+        nfev += 1
+        fsim[k] = jit_cost(sim[k], X, B, z_init, C, prm, xq, scratch)
+    _sort_simplex(sim, fsim, order, tmp)
+    nit = 1
+    converged = False
+    while nfev < maxfev:
+        if _converged(sim, fsim, fatol, xatol):
+            converged = True
+            break
+        for k in range(n):
+            acc = 0.0
+            for i in range(n):  # np.add.reduce(sim[:-1], 0): rows in order
+                acc += sim[i, k]
+            xbar[k] = acc / n
+        for k in range(n):
+            xr[k] = (1 + rho) * xbar[k] - rho * sim[-1, k]
+        nfev += 1  # nfev < maxfev here
+        fxr = jit_cost(xr, X, B, z_init, C, prm, xq, scratch)
+        spent = False
+        shrink = False
+        if fxr < fsim[0]:
+            for k in range(n):
+                xe[k] = (1 + rho * chi) * xbar[k] - rho * chi * sim[-1, k]
+            if nfev >= maxfev:
+                spent = True
+            else:
+                nfev += 1
+                fxe = jit_cost(xe, X, B, z_init, C, prm, xq, scratch)
+                if fxe < fxr:
+                    sim[-1] = xe
+                    fsim[-1] = fxe
+                else:
+                    sim[-1] = xr
+                    fsim[-1] = fxr
+        elif fxr < fsim[-2]:
+            sim[-1] = xr
+            fsim[-1] = fxr
+        elif fxr < fsim[-1]:
+            for k in range(n):
+                xc[k] = (1 + psi * rho) * xbar[k] - psi * rho * sim[-1, k]
+            if nfev >= maxfev:
+                spent = True
+            else:
+                nfev += 1
+                fxc = jit_cost(xc, X, B, z_init, C, prm, xq, scratch)
+                if fxc <= fxr:
+                    sim[-1] = xc
+                    fsim[-1] = fxc
+                else:
+                    shrink = True
+        else:
+            for k in range(n):
+                xc[k] = (1 - psi) * xbar[k] + psi * sim[-1, k]
+            if nfev >= maxfev:
+                spent = True
+            else:
+                nfev += 1
+                fxcc = jit_cost(xc, X, B, z_init, C, prm, xq, scratch)
+                if fxcc < fsim[-1]:
+                    sim[-1] = xc
+                    fsim[-1] = fxcc
+                else:
+                    shrink = True
+        if shrink:
+            for j in range(1, m):
+                for k in range(n):
+                    sim[j, k] = sim[0, k] + sigma * (sim[j, k] - sim[0, k])
+                if nfev >= maxfev:
+                    spent = True
+                    break
+                nfev += 1
+                fsim[j] = jit_cost(sim[j], X, B, z_init, C, prm, xq, scratch)
+        if not spent:
+            nit += 1
+        _sort_simplex(sim, fsim, order, tmp)
+    fun = fsim[0]  # np.min(fsim): NaN if any is NaN
+    for i in range(1, m):
+        if fsim[i] != fsim[i]:
+            fun = fsim[i]
+            break
+        fun = min(fun, fsim[i])
+    return sim[0].copy(), fun, nfev, nit, converged
 
 
 class JitCost:

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import scipy.optimize
 
-from planner import optimizer_jit
+from planner import cost_jit
 from planner.contact import Contact
 from planner.correction import correct
 from planner.cost import build_cost
@@ -34,13 +34,13 @@ def test_default_optimizer_gets_paper_budget_and_tolerances(monkeypatch) -> None
     """correct() with default params runs the compiled Nelder-Mead on the compiled cost with
     maxfev = 2000 D, fatol = xatol = 1e-4 and a per-kind simplex (D = 2 via points)."""
     calls: list[tuple[Any, ...]] = []
-    real = optimizer_jit._nelder_mead
+    real = cost_jit.nelder_mead
 
     def spy(simplex, maxfev, fatol, xatol, *args):
         calls.append((simplex, maxfev, fatol, xatol))
         return real(simplex, maxfev, fatol, xatol, *args)
 
-    monkeypatch.setattr(optimizer_jit, "_nelder_mead", spy)
+    monkeypatch.setattr(cost_jit, "nelder_mead", spy)
     scipy_calls: list[Any] = []
     monkeypatch.setattr(scipy.optimize, "minimize", lambda *a, **k: scipy_calls.append(a))
     assert preset("part_extraction").optimizer == "jit"
