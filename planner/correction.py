@@ -108,7 +108,8 @@ def correct(
     opt = optimizer if optimizer is not None else make_optimizer(params)
     # The compiled optimiser runs a compiled objective; given a Python callable (the
     # baseline's) it takes the same steps in Python (LeanNelderMead).
-    compiled = isinstance(opt, JitNelderMead)
+    # Wrappers (planner.workspace.WorkspaceGuard) say whether their inner optimiser is it.
+    compiled = isinstance(opt, JitNelderMead) or bool(getattr(opt, "compiled_objective", False))
     cost = build_method_cost(X_init, contacts, params, method, ik, compiled=compiled)
     z0 = cost.pack(X)
     d = X.shape[0] - 2

@@ -21,6 +21,7 @@ from planner.contact import Contact
 from planner.dh_ik import DHArm, PathIK
 from planner.errors import PlannerError
 from planner.loop import LoopEvent, LoopState, run_correction_loop
+from planner.optimizer import make_optimizer
 from planner.params import MethodParams, preset
 from planner.remote import (
     ExecutorLink,
@@ -187,7 +188,7 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
         )
         follower.wait_for_executor()
         ik = _baseline_ik(ctx, task) if request.method == "baseline" else None
-        guard = _workspace_guard(ctx)
+        guard = _workspace_guard(ctx, params)
         result = run_correction_loop(
             np.asarray(task.control_points, dtype=float),
             params,
@@ -224,14 +225,14 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
     return summary
 
 
-def _workspace_guard(ctx: JobContext) -> WorkspaceGuard | None:
+def _workspace_guard(ctx: JobContext, params: MethodParams) -> WorkspaceGuard | None:
     """Keep corrected paths inside the executor's published workspace (planner.workspace)."""
     info = ctx.link.info(timeout_s=5.0)
     if info is None or info.workspace is None:
         return None
     w = info.workspace
     center = (float(w.center[0]), float(w.center[1]), float(w.center[2]))
-    return WorkspaceGuard(Workspace(center, w.radius_m, w.z_min_m))
+    return WorkspaceGuard(Workspace(center, w.radius_m, w.z_min_m), inner=make_optimizer(params))
 
 
 def _baseline_ik(ctx: JobContext, task: TaskSpec) -> Callable[[np.ndarray], np.ndarray]:

@@ -72,6 +72,13 @@ class WorkspaceGuard:
         self.engaged = 0
         """How many optimisations needed the penalty (for logs and tests)."""
 
+    @property
+    def compiled_objective(self) -> bool:
+        """Whether the inner optimiser runs the compiled objective (planner.correction asks)."""
+        from planner.optimizer_jit import JitNelderMead
+
+        return isinstance(self.inner, JitNelderMead)
+
     def minimize(
         self,
         fun: Callable[[Array], float],

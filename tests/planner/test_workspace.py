@@ -47,3 +47,16 @@ def test_guard_changes_nothing_when_the_workspace_does_not_bind() -> None:
     plain = correct(X, X, contacts, PARAMS, optimizer=ScipyNelderMead())
     np.testing.assert_array_equal(guarded.X, plain.X)
     assert guard.engaged == 0
+
+
+def test_guard_around_the_compiled_optimiser_keeps_the_path_inside() -> None:
+    """With the default (compiled) optimiser inside, the guard still holds the floor."""
+    from planner.optimizer import make_optimizer
+
+    X, contacts = _floor_case()
+    ws = Workspace(center=(0.0, 0.0, 0.106), radius_m=0.95, z_min_m=0.05)
+    guard = WorkspaceGuard(ws, inner=make_optimizer(PARAMS))
+    assert guard.compiled_objective
+    guarded = correct(X, X, contacts, PARAMS, optimizer=guard)
+    assert guard.engaged == 1
+    assert evaluate(guarded.X, 201)[:, 2].min() >= 0.05
