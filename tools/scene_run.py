@@ -17,35 +17,10 @@ from pathlib import Path
 import numpy as np
 
 from planner.job import JobContext, run_job
+from planner.local_link import LocalLink
 from planner.store import RunStore
-from protocol.messages import Command, CommandReply, ExecutorInfo, JobRequest, Result, Trajectory
+from protocol.messages import JobRequest
 from simulator.executor import MujocoExecutor
-
-
-class DirectLink:
-    """ExecutorLink calling a MujocoExecutor synchronously."""
-
-    def __init__(self, executor: MujocoExecutor) -> None:
-        self.executor = executor
-        self.results: dict[str, Result] = {}
-
-    def send_trajectory(self, trajectory: Trajectory) -> None:
-        self.results[trajectory.trajectory_id] = self.executor.execute(trajectory, lambda: False)
-
-    def wait_result(self, trajectory_id: str, timeout_s: float) -> Result | None:
-        return self.results.get(trajectory_id)
-
-    def forget(self, trajectory_id: str) -> None:
-        self.results.pop(trajectory_id, None)
-
-    def executor_status(self) -> str:
-        return "present"
-
-    def command(self, command: Command, timeout_s: float) -> CommandReply | None:
-        return self.executor.configure(command)
-
-    def info(self, timeout_s: float) -> ExecutorInfo | None:
-        return self.executor.info()
 
 
 def main() -> None:
@@ -57,7 +32,7 @@ def main() -> None:
     ap.add_argument("--noise", type=float, default=0.0)
     ap.add_argument("--max-attempts", type=int, default=20)
     a = ap.parse_args()
-    link = DirectLink(MujocoExecutor(a.scene, seed=a.seed, noise_sigma=a.noise))
+    link = LocalLink(MujocoExecutor(a.scene, seed=a.seed, noise_sigma=a.noise))
     req = JobRequest(
         task=a.scene, seed=a.seed, noise_sigma=a.noise, method=a.method, max_attempts=a.max_attempts
     )

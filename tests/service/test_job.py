@@ -11,10 +11,9 @@ import pytest
 
 from bridge.mock import Box, KinematicMockExecutor
 from planner.job import JobContext, run_job
+from planner.local_link import LocalLink
 from planner.store import RunStore
 from protocol.messages import JobEvent, JobRequest
-
-from .fake_link import InProcessLink
 
 WALL_TASK = {
     "name": "wall_test",
@@ -38,9 +37,7 @@ def _wall() -> Box:
     return Box(lower=np.array([0.2, -0.05, 0.0]), upper=np.array([0.6, 0.05, 0.35]))
 
 
-def _job(
-    tmp_path: Path, store: RunStore, link: InProcessLink, events: list[JobEvent]
-) -> JobContext:
+def _job(tmp_path: Path, store: RunStore, link: LocalLink, events: list[JobEvent]) -> JobContext:
     task_file = tmp_path / "task.json"
     task_file.write_text(json.dumps(WALL_TASK))
     (tmp_path / "scene.xml").write_text("<mujoco/>")  # the mock executor does not read it
@@ -62,7 +59,7 @@ def _job(
 def test_job_clears_a_wall_and_records_every_attempt(tmp_path: Path) -> None:
     """A job corrects a path through a wall and stores one trajectory and result per attempt."""
     executor = KinematicMockExecutor(boxes=[_wall()])
-    link = InProcessLink(executor)
+    link = LocalLink(executor)
     events: list[JobEvent] = []
     with RunStore(tmp_path / "s.sqlite3") as store:
         summary = run_job(_job(tmp_path, store, link, events))
@@ -79,16 +76,14 @@ def test_job_clears_a_wall_and_records_every_attempt(tmp_path: Path) -> None:
 def test_resumed_job_replays_stored_results_and_ends_on_the_same_path(tmp_path: Path) -> None:
     """A run resumed from its stored state ends with the same control points, re-moving nothing."""
     with RunStore(tmp_path / "a.sqlite3") as store:
-        ref = run_job(
-            _job(tmp_path, store, InProcessLink(KinematicMockExecutor(boxes=[_wall()])), [])
-        )
+        ref = run_job(_job(tmp_path, store, LocalLink(KinematicMockExecutor(boxes=[_wall()])), []))
         assert ref is not None
         X_ref = np.array(store.latest_state("run1")["X"])
 
     # Interrupt a second run after its first contact: keep only the first step's records.
     db = tmp_path / "b.sqlite3"
     with RunStore(db) as store:
-        link = InProcessLink(KinematicMockExecutor(boxes=[_wall()]))
+        link = LocalLink(KinematicMockExecutor(boxes=[_wall()]))
         ctx = _job(tmp_path, store, link, [])
         stop_after_first = ctx.stop
         original = store.save_state
@@ -105,7 +100,7 @@ def test_resumed_job_replays_stored_results_and_ends_on_the_same_path(tmp_path: 
     with RunStore(db) as store:
         state = store.latest_state("run1")
         assert state is not None and state["phase"] == "correct"
-        link = InProcessLink(KinematicMockExecutor(boxes=[_wall()]))
+        link = LocalLink(KinematicMockExecutor(boxes=[_wall()]))
         summary = run_job(_job(tmp_path, store, link, []))
         assert summary is not None and summary["success"]
         assert "run1-a001" not in link.sent  # attempt 1 came from the store
@@ -127,7 +122,7 @@ def test_report_plots_a_stored_run(tmp_path: Path) -> None:
     from planner.report import write_report
 
     with RunStore(tmp_path / "s.sqlite3") as store:
-        link = InProcessLink(KinematicMockExecutor(boxes=[_wall()]))
+        link = LocalLink(KinematicMockExecutor(boxes=[_wall()]))
         assert run_job(_job(tmp_path, store, link, [])) is not None
         files = write_report(store, "run1", tmp_path / "out", with_snapshot=False)
     names = {f.name for f in files}
