@@ -3,9 +3,10 @@ history, 1 to 100 contacts.
 
 Starts from the stored 5-control-point case of ``planner/bench_data/`` and grows its contact
 history by seeded copies of its contacts, jittered a few centimetres along the path (a longer
-history of the same obstacle, as a noisy run collects). For each size it times the
-optimisation of one correction (the fast kernel, Nelder-Mead with the paper's budget), median
-of ``--repeats`` runs, and prints ``{"rows": [{"n_contacts", "seconds", "nfev",
+history of the same obstacle, as a noisy run collects). For each size it times one whole
+correction (``planner.correction.correct`` with the default, compiled optimiser and the
+paper's budget, insertion test included; compilation excluded by a warm-up), median of
+``--repeats`` runs, and prints ``{"rows": [{"n_contacts", "seconds", "nfev",
 "us_per_evaluation"}]}`` with ``--json``.
 """
 
@@ -21,8 +22,7 @@ import numpy as np
 
 from planner.bench import BENCH_DATA
 from planner.contact import Contact, contacts_from_json
-from planner.cost_kernel import build_cost
-from planner.optimizer import ScipyNelderMead, initial_simplex
+from planner.correction import correct
 from planner.params import preset
 
 SIZES = (1, 2, 5, 10, 20, 50, 100)
@@ -53,20 +53,12 @@ def time_size(case: dict[str, Any], n: int, repeats: int) -> dict[str, Any]:
     X_init = np.array(case["X_init"], dtype=float)
     X = np.array(case["X"], dtype=float)
     contacts = grown_history(contacts_from_json(case["contacts"]), n)
-    cost = build_cost(X_init, contacts, params)
-    z0 = cost.pack(X)
-    d = X.shape[0] - 2
+    correct(X, X_init, contacts[:1], params)  # compile (or load the cache) outside the timing
     runs = []
     for _ in range(repeats):
         t0 = time.perf_counter()
-        res = ScipyNelderMead().minimize(
-            cost,
-            initial_simplex(z0, params),
-            maxfev=params.maxfev_per_dof * d,
-            fatol=params.fatol,
-            xatol=params.xatol,
-        )
-        runs.append((time.perf_counter() - t0, res.nfev))
+        rep = correct(X, X_init, contacts, params)
+        runs.append((time.perf_counter() - t0, rep.nfev))
     seconds = statistics.median(r[0] for r in runs)
     nfev = runs[0][1]
     return {
