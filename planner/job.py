@@ -205,8 +205,9 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
         log.info("run %s interrupted: %s", ctx.run_id, exc)
         return None
     except (ExecutorRefusedError, PlannerError, ValueError) as exc:
-        ctx.store.set_status(ctx.run_id, "error", {"run_id": ctx.run_id, "error": str(exc)})
-        progress.event("error", message=str(exc))
+        failed = _error_summary(ctx, request, str(exc))
+        ctx.store.set_status(ctx.run_id, "error", failed)
+        progress.event("error", message=str(exc), summary=failed)
         return None
     summary = summarise(task, request, ctx.run_id, result.state)
     status = "reached" if result.reached else "failed"
@@ -222,6 +223,23 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
         message=message,
         summary=summary,
     )
+    return summary
+
+
+def _error_summary(ctx: JobContext, request: JobRequest, error: str) -> dict[str, Any]:
+    """The run summary of a run that ended in an error, with what it did until then."""
+    stored = ctx.store.latest_state(ctx.run_id)
+    try:
+        task = load_task(request.task)
+    except TaskError:
+        return {"run_id": ctx.run_id, "task": request.task, "success": False, "error": error}
+    state = (
+        LoopState.from_dict(stored)
+        if stored is not None
+        else LoopState.start(np.asarray(task.control_points, dtype=float), request.method)
+    )
+    summary = summarise(task, request, ctx.run_id, state)
+    summary.update(success=False, status="error", error=error)
     return summary
 
 

@@ -130,3 +130,20 @@ def test_report_plots_a_stored_run(tmp_path: Path) -> None:
     img = mpimg.imread(tmp_path / "out" / "paths.png")
     assert img.shape[0] > 300 and img.shape[1] > 1000
     assert img[..., :3].std() > 0.05  # not a blank canvas
+
+
+def test_refused_run_ends_with_a_summary_that_says_why(tmp_path: Path) -> None:
+    """A run whose trajectory the executor refuses ends in an error event with a full summary."""
+    executor = KinematicMockExecutor(boxes=[_wall()], workspace=((0, 0, 0), (0.1, 0.1, 0.1)))
+    events: list[JobEvent] = []
+    with RunStore(tmp_path / "s.sqlite3") as store:
+        assert run_job(_job(tmp_path, store, LocalLink(executor), events)) is None
+        assert store.get_run("run1").status == "error"
+    last = events[-1]
+    assert last.event == "error" and "outside" in last.message
+    assert last.summary is not None
+    assert last.summary["success"] is False and "outside" in last.summary["error"]
+    assert {"corrections", "attempts", "path_length_m", "initial_path_length_m"} <= set(
+        last.summary
+    )
+    assert executor.executions == 0  # refused before any motion
