@@ -1,7 +1,7 @@
 """The compiled objective: L of (7) as numba functions over plain float64 arrays.
 
 The same function as :mod:`planner.cost_kernel` (a test holds the two to 1e-12 relative),
-written as scalar loops that numba compiles once (``cache=True``: the machine code is kept
+written as loops that numba compiles once (``cache=True``: the machine code is kept
 in ``__pycache__`` and reloaded by later processes). Everything constant during one
 optimisation is precomputed by :func:`build_jit_cost` into a few arrays:
 
@@ -13,23 +13,28 @@ optimisation is precomputed by :func:`build_jit_cost` into a few arrays:
   without a moment) — see the ``_C_*`` column indices;
 * ``prm``: the scalar parameters (the ``_P_*`` indices).
 
-One evaluation fills the evaluation poses ``B @ X`` and, per pose, takes the max over
-contacts (9) of g1 = w1^p g1^p + w1^o h^p (h^v + h^psi) (10), (20). The max is exact but
-lazy: every contact's position term and w1^o h^p are computed first; as h^v, h^psi <= 1,
-``w1^p g1^p + 2 w1^o h^p`` bounds that contact's g1 from above (in floating point too:
-the same operations, rounded monotonically), so the orientation term (two ``exp``, an
-``arctan2`` and an ``arccos``) is computed only for contacts whose bound exceeds the best
-value found so far, starting with the contact of the largest bound. The bump's ``exp`` is
-skipped where the bump is 0 (the kernel's floored 1e-304 is kept as that value).
+One evaluation fills the evaluation poses ``B @ X``, copies them into rows (structure of
+arrays: positions and unit quaternions, padded to whole vectors) and then, contact by
+contact, runs one branch-free loop over the poses that computes every pair's g1 = w1^p
+g1^p + w1^o h^p (h^v + h^psi) of (10), (20) in full and raises the pose's running max over
+contacts (9). With no branch and no call inside (a polynomial ``exp_`` and the Cephes
+arctangent ``atan2_bf`` written with selects, integer bit casts for 2^k,
+``error_model="numpy"``, FMA contraction the only fast-math flag), LLVM vectorises these
+loops; the C library's exp, atan2 and acos, scalar calls, are not used there. The kernel's
+floors are kept: the bump is exp(-700) where t^2 >= 0.999 or the exponent is below -700.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numba
 import numpy as np
+from llvmlite import ir
+from numba import types
+from numba.extending import intrinsic
 from numpy.typing import NDArray
 
 from planner.contact import Contact
@@ -43,8 +48,10 @@ Array = NDArray[np.float64]
 __all__ = [
     "JitCost",
     "acos_",
+    "atan2_bf",
     "atan2_pos",
     "build_jit_cost",
+    "exp_",
     "jit_cost",
     "jit_terms",
     "nelder_mead",
@@ -136,108 +143,243 @@ def _fill_poses(z: Array, X: Array, B: Array, xq: Array) -> None:
             xq[k, j] = acc
 
 
+# --- branch-free exp and arctangent for the vectorised pair loops -----------------------
+# The pair loops below run over the evaluation poses with no branch and no call, so that
+# LLVM vectorises them (the C library's exp, atan2 and acos are scalar calls it cannot).
+# error_model="numpy" drops numba's division-by-zero check (a branch out of the loop; no
+# divisor here can be 0); the one fast-math flag, "contract", lets LLVM fuse a * b + c into
+# one FMA (one rounding instead of two); NaN, inf and signed zeros keep IEEE semantics.
+_PAIR_MATH = {"contract"}
+
+
+def _f64_bits_typer(typingctx: Any, x: Any) -> Any:
+    """The bits of a float64 as an int64 (an inlined LLVM bitcast)."""
+    if x != types.float64:
+        return None
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        return builder.bitcast(args[0], ir.IntType(64))
+
+    return types.int64(types.float64), codegen
+
+
+def _bits_f64_typer(typingctx: Any, x: Any) -> Any:
+    """The float64 with the bits of an int64 (an inlined LLVM bitcast)."""
+    if x != types.int64:
+        return None
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        return builder.bitcast(args[0], ir.DoubleType())
+
+    return types.float64(types.int64), codegen
+
+
+_f64_bits: Any = intrinsic(_f64_bits_typer)
+_bits_f64: Any = intrinsic(_bits_f64_typer)
+
+
+# exp: x = k ln 2 + r, |r| <= ln 2 / 2 (Cody and Waite's two-part ln 2, fdlibm's split:
+# k ln2_hi is exact for |k| < 2^21), exp(r) = 1 + r + r^2 q(r) with q Taylor's to r^11
+# (truncation below 5e-18 relative), then times 2^k as two powers of two built from bits,
+# so that overflow gives inf and underflow rounds once into the subnormals.
+_LOG2E = 1.4426950408889634
+_LN2_HI = 6.93147180369123816490e-01
+_LN2_LO = 1.90821492927058770002e-10
+_SHIFTER = 6755399441055744.0  # 1.5 * 2^52: x + _SHIFTER rounds x to an integer
+_EXP_Q = tuple(1.0 / math.factorial(n) for n in range(2, 14))
+_EXP_LO, _EXP_HI = -746.0, 710.0  # beyond these exp is 0 (below the least subnormal) or inf
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
+def exp_(x: float) -> float:
+    """exp(x) without branches, within 1 ulp of the C library's (NaN stays NaN)."""
+    xc = x if x > _EXP_LO else _EXP_LO
+    xc = xc if xc < _EXP_HI else _EXP_HI
+    kd = xc * _LOG2E + _SHIFTER
+    k = kd - _SHIFTER
+    ki = _f64_bits(kd) - _f64_bits(_SHIFTER)  # k as an integer
+    r = (xc - k * _LN2_HI) - k * _LN2_LO
+    c = _EXP_Q
+    q = c[11]
+    q = q * r + c[10]
+    q = q * r + c[9]
+    q = q * r + c[8]
+    q = q * r + c[7]
+    q = q * r + c[6]
+    q = q * r + c[5]
+    q = q * r + c[4]
+    q = q * r + c[3]
+    q = q * r + c[2]
+    q = q * r + c[1]
+    q = q * r + c[0]
+    y = 1.0 + (r + (r * r) * q)
+    k1 = ki >> 1
+    k2 = ki - k1
+    y = (y * _bits_f64((k1 + 1023) << 52)) * _bits_f64((k2 + 1023) << 52)
+    return y if x == x else x
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
+def atan2_bf(y: float, x: float) -> float:
+    """:func:`atan2_pos` without branches: the same operations, fused into FMAs (within
+    2 ulp of the C library's too)."""
+    big = y > _T3P8 * x
+    mid = y > 0.66 * x
+    num = -x if big else (y - x if mid else y)
+    den = y if big else (y + x if mid else x)
+    base = 0.5 * math.pi if big else (0.25 * math.pi if mid else 0.0)
+    more = _MOREBITS if big else (0.5 * _MOREBITS if mid else 0.0)
+    t = num / den
+    z = t * t
+    p = (((_ATAN_P[0] * z + _ATAN_P[1]) * z + _ATAN_P[2]) * z + _ATAN_P[3]) * z + _ATAN_P[4]
+    q = ((((z + _ATAN_Q[0]) * z + _ATAN_Q[1]) * z + _ATAN_Q[2]) * z + _ATAN_Q[3]) * z
+    q += _ATAN_Q[4]
+    res = base + ((t * (z * p / q) + t) + more)
+    return 0.0 if y == 0.0 else res
+
+
 @numba.njit(cache=True)
-def _orientation(c: int, C: Array, qx: float, qy: float, qz: float, qw: float, prm: Array) -> float:
-    """h^v + h^psi of (20) for contact c at the pose quaternion q."""
+def _fill_pose_rows(xq: Array, P: Array, orient: bool) -> None:
+    """P[0:3] = positions, P[3:7] = quaternions [x, y, z, w] (when orient), P[7] = 0:
+    the evaluation poses as rows (structure of arrays) for the pair loops."""
+    for k in range(xq.shape[0]):
+        P[0, k] = xq[k, 0]
+        P[1, k] = xq[k, 1]
+        P[2, k] = xq[k, 2]
+        P[7, k] = 0.0
+    if orient:
+        for k in range(xq.shape[0]):
+            rx, ry, rz = xq[k, 3], xq[k, 4], xq[k, 5]
+            a = math.sqrt(rx * rx + ry * ry + rz * rz)
+            sk = math.sin(0.5 * a) / max(a, 1e-300)
+            P[3, k] = rx * sk
+            P[4, k] = ry * sk
+            P[5, k] = rz * sk
+            P[6, k] = math.cos(0.5 * a)
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
+def _pair_position(
+    px: Array, py: Array, pz: Array, best: Array, C: Array, c: int, prm: Array
+) -> None:
+    """best = max(best, w1^p g1^p) over the poses for contact c (no moment)."""
+    beta, gamma, sigma = prm[_P_BETA], prm[_P_GAMMA], prm[_P_SIGMA]
+    inv_g = 1.0 / gamma
+    half = 0.5 * beta * inv_g
+    inv_s2 = 1.0 / (sigma * sigma)
+    cx, cy, cz = C[c, _C_P], C[c, _C_P + 1], C[c, _C_P + 2]
+    fx, fy, fz = C[c, _C_F], C[c, _C_F + 1], C[c, _C_F + 2]
+    has_f = C[c, _C_WP] > 0.0
+    lnwp = C[c, _C_LNWP]
+    hb = 0.5 * beta
+    for k in range(best.shape[0]):
+        dx = px[k] - cx
+        dy = py[k] - cy
+        dz = pz[k] - cz
+        d2 = dx * dx + dy * dy + dz * dz
+        s = dx * fx + dy * fy + dz * fz
+        t = abs((s + hb) * inv_g) - half
+        t = t if t > 0.0 else 0.0
+        t2 = t * t
+        t2c = t2 if t2 < _T2_CLIP else _T2_CLIP
+        rho2 = d2 - s * s
+        rho2 = rho2 if rho2 > 0.0 else 0.0
+        arg = lnwp - 1.0 / (1.0 - t2c) - rho2 * inv_s2
+        e = exp_(arg)
+        g = e if (has_f and t2 < _T2_CLIP and arg > _EXP_FLOOR) else _FLOOR_VALUE
+        b = best[k]
+        best[k] = g if g > b else b
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
+def _pair_full(
+    px: Array,
+    py: Array,
+    pz: Array,
+    qxa: Array,
+    qya: Array,
+    qza: Array,
+    qwa: Array,
+    best: Array,
+    C: Array,
+    c: int,
+    prm: Array,
+) -> None:
+    """best = max(best, g1) over the poses for contact c with a moment: g1 = w1^p g1^p +
+    w1^o h^p (h^v + h^psi) of (10), (20)."""
+    beta, gamma, sigma = prm[_P_BETA], prm[_P_GAMMA], prm[_P_SIGMA]
+    a_p, b_p = prm[_P_AP], prm[_P_BP]
+    a_v, b_v, a_psi, b_psi = prm[_P_AV], prm[_P_BV], prm[_P_APSI], prm[_P_BPSI]
+    inv_g = 1.0 / gamma
+    half = 0.5 * beta * inv_g
+    inv_s2 = 1.0 / (sigma * sigma)
+    cx, cy, cz = C[c, _C_P], C[c, _C_P + 1], C[c, _C_P + 2]
+    fx, fy, fz = C[c, _C_F], C[c, _C_F + 1], C[c, _C_F + 2]
+    vcx, vcy, vcz = C[c, _C_V], C[c, _C_V + 1], C[c, _C_V + 2]
     bx, by, bz, bw = C[c, _C_Q], C[c, _C_Q + 1], C[c, _C_Q + 2], C[c, _C_Q + 3]
-    # q^q (x) conj(q^c), [x, y, z, w]
-    vx = qw * bx + bw * qx + qy * bz - qz * by
-    vy = qw * by + bw * qy + qz * bx - qx * bz
-    vz = qw * bz + bw * qz + qx * by - qy * bx
-    w = qw * bw - qx * bx - qy * by - qz * bz
-    sv = math.sqrt(vx * vx + vy * vy + vz * vz)
-    half_psi = atan2_pos(sv, abs(w))
-    if half_psi < _HALF_AXIS_EPS:
-        cos_t = -1.0  # no axis: theta = pi
-    else:
-        dot = vx * C[c, _C_V] + vy * C[c, _C_V + 1] + vz * C[c, _C_V + 2]
+    has_f = C[c, _C_WP] > 0.0
+    lnwp = C[c, _C_LNWP]
+    w_o = C[c, _C_WO]
+    hb = 0.5 * beta
+    for k in range(best.shape[0]):
+        dx = px[k] - cx
+        dy = py[k] - cy
+        dz = pz[k] - cz
+        d2 = dx * dx + dy * dy + dz * dz
+        # position term w1^p g1^p: plateau bump along f_hat times a Gaussian across it
+        s = dx * fx + dy * fy + dz * fz
+        t = abs((s + hb) * inv_g) - half
+        t = t if t > 0.0 else 0.0
+        t2 = t * t
+        t2c = t2 if t2 < _T2_CLIP else _T2_CLIP
+        rho2 = d2 - s * s
+        rho2 = rho2 if rho2 > 0.0 else 0.0
+        arg = lnwp - 1.0 / (1.0 - t2c) - rho2 * inv_s2
+        e = exp_(arg)
+        gp = e if (has_f and t2 < _T2_CLIP and arg > _EXP_FLOOR) else _FLOOR_VALUE
+        # w1^o h^p
+        h = w_o / (1.0 + exp_(a_p * (math.sqrt(d2) - b_p)))
+        # q^q (x) conj(q^c), [x, y, z, w]
+        qx, qy, qz, qw = qxa[k], qya[k], qza[k], qwa[k]
+        vx = qw * bx + bw * qx + qy * bz - qz * by
+        vy = qw * by + bw * qy + qz * bx - qx * bz
+        vz = qw * bz + bw * qz + qx * by - qy * bx
+        w = qw * bw - qx * bx - qy * by - qz * bz
+        sv = math.sqrt(vx * vx + vy * vy + vz * vz)
+        half_psi = atan2_bf(sv, abs(w))
+        dot = vx * vcx + vy * vcy + vz * vcz
         cos_t = dot / math.copysign(sv + 1e-300, w)
-        cos_t = min(max(cos_t, -1.0), 1.0)
-    theta = acos_(cos_t)
-    h_v = 1.0 / (1.0 + math.exp(-prm[_P_AV] * (theta - prm[_P_BV])))
-    h_psi = 1.0 / (1.0 + math.exp(prm[_P_APSI] * (2.0 * half_psi - prm[_P_BPSI])))
-    return h_v + h_psi
+        cos_t = cos_t if cos_t > -1.0 else -1.0
+        cos_t = cos_t if cos_t < 1.0 else 1.0
+        cos_t = -1.0 if half_psi < _HALF_AXIS_EPS else cos_t  # no axis: theta = pi
+        theta = 2.0 * atan2_bf(math.sqrt(1.0 - cos_t), math.sqrt(1.0 + cos_t))
+        h_v = 1.0 / (1.0 + exp_(-a_v * (theta - b_v)))
+        h_psi = 1.0 / (1.0 + exp_(a_psi * (2.0 * half_psi - b_psi)))
+        g = gp + h * (h_v + h_psi)
+        b = best[k]
+        best[k] = g if g > b else b
 
 
 @numba.njit(cache=True)
 def _g1_total(xq: Array, C: Array, prm: Array, scratch: Array) -> float:
     """G1 of (8): the sum over poses of the max over contacts of g1 (9), (10), (20).
 
-    Per pose: every contact's position term (a lower bound of its g1); then the nearest
-    contact with a moment in full; then the distance beyond which w1^o h^p <= (best -
-    max w1^p g1^p) / 2, past which no contact can raise the max (h^v + h^psi <= 2); the
-    contacts within it get h^p, and the full orientation term where w1^p g1^p + 2 w1^o h^p
-    still exceeds the best value so far.
+    Contacts outer, poses inner: per contact one branch-free loop over the poses (rows of
+    ``scratch``) raises each pose's running max; LLVM vectorises it.
     """
-    K = C.shape[0]
-    beta, gamma, sigma = prm[_P_BETA], prm[_P_GAMMA], prm[_P_SIGMA]
-    a_p, b_p = prm[_P_AP], prm[_P_BP]
     orient = prm[_P_ORIENT] != 0.0
-    inv_g = 1.0 / gamma
-    half = 0.5 * beta * inv_g
-    inv_s2 = 1.0 / (sigma * sigma)
-    gp = scratch[0]
-    d2s = scratch[1]
+    _fill_pose_rows(xq, scratch, orient)
+    px, py, pz = scratch[0], scratch[1], scratch[2]
+    qx, qy, qz, qw = scratch[3], scratch[4], scratch[5], scratch[6]
+    best = scratch[7]
+    for c in range(C.shape[0]):
+        if orient and C[c, _C_WO] > 0.0:
+            _pair_full(px, py, pz, qx, qy, qz, qw, best, C, c, prm)
+        else:
+            _pair_position(px, py, pz, best, C, c, prm)
     total = 0.0
     for k in range(xq.shape[0]):
-        px, py, pz = xq[k, 0], xq[k, 1], xq[k, 2]
-        best = 0.0
-        near = -1
-        near_d2 = np.inf
-        gp_max = 0.0  # the largest position term among contacts with a moment
-        for c in range(K):
-            dx = px - C[c, _C_P]
-            dy = py - C[c, _C_P + 1]
-            dz = pz - C[c, _C_P + 2]
-            d2 = dx * dx + dy * dy + dz * dz
-            d2s[c] = d2
-            # position term w1^p g1^p: plateau bump along f_hat times a Gaussian across it
-            g = _FLOOR_VALUE
-            if C[c, _C_WP] > 0.0:
-                s = dx * C[c, _C_F] + dy * C[c, _C_F + 1] + dz * C[c, _C_F + 2]
-                t = max(abs((s + 0.5 * beta) * inv_g) - half, 0.0)
-                t2 = t * t
-                if t2 < _T2_CLIP:
-                    arg = C[c, _C_LNWP] - 1.0 / (1.0 - t2) - max(d2 - s * s, 0.0) * inv_s2
-                    if arg > _EXP_FLOOR:
-                        g = math.exp(arg)
-            gp[c] = g
-            if g > best:
-                best = g  # g1 >= w1^p g1^p: a lower bound of the max
-            if orient and C[c, _C_WO] > 0.0:
-                if d2 < near_d2:
-                    near, near_d2 = c, d2
-                if g > gp_max:
-                    gp_max = g
-        if near >= 0:
-            rx, ry, rz = xq[k, 3], xq[k, 4], xq[k, 5]
-            a = math.sqrt(rx * rx + ry * ry + rz * rz)
-            sk = math.sin(0.5 * a) / max(a, 1e-300)
-            qx, qy, qz, qw = rx * sk, ry * sk, rz * sk, math.cos(0.5 * a)
-            w_o = C[near, _C_WO]
-            h = w_o / (1.0 + math.exp(a_p * (math.sqrt(near_d2) - b_p)))  # w1^o h^p
-            g = gp[near] + h * _orientation(near, C, qx, qy, qz, qw, prm)
-            if g > best:
-                best = g
-            # w1^o h^p(z) <= T for z >= z_T; a margin of 1e-9 m covers the rounding
-            T = 0.5 * (best - gp_max)
-            if w_o <= T:
-                d2_skip = -1.0  # h^p < w1^o <= T everywhere: no other contact matters
-            elif T <= 0.0:
-                d2_skip = np.inf
-            else:
-                z_t = b_p + math.log(w_o / T - 1.0) / a_p + 1e-9
-                d2_skip = z_t * z_t if z_t > 0.0 else -1.0
-            for c in range(K):
-                if c == near or C[c, _C_WO] <= 0.0 or d2s[c] >= d2_skip:
-                    continue
-                h = C[c, _C_WO] / (1.0 + math.exp(a_p * (math.sqrt(d2s[c]) - b_p)))
-                if gp[c] + h * 2.0 <= best:  # h^v + h^psi <= 2
-                    continue
-                g = gp[c] + h * _orientation(c, C, qx, qy, qz, qw, prm)
-                if g > best:
-                    best = g
-        total += best
+        total += best[k]
     return total
 
 
@@ -297,7 +439,8 @@ def jit_terms(
 def jit_cost(
     z: Array, X: Array, B: Array, z_init: Array, C: Array, prm: Array, xq: Array, scratch: Array
 ) -> float:
-    """L(z) of (7); X (N, 6), xq (N_q, 6) and scratch (2, K) are work arrays."""
+    """L(z) of (7); X (N, 6), xq (N_q, 6) and scratch (8, N_q rounded up to a
+    multiple of 8) are work arrays."""
     g = jit_terms(z, X, B, z_init, C, prm, xq, scratch)
     return prm[_P_A1] * g[0] + prm[_P_A2] * g[1] + prm[_P_A3] * g[2] + prm[_P_A4] * g[3]
 
@@ -507,7 +650,8 @@ class JitCost:
         prm[_P_ORIENT] = float(np.any(self.C[:, _C_WO] > 0.0))
         self.prm = prm
         self.xq = np.empty((p.n_q, 6))
-        self.scratch = np.empty((2, max(self.n_contacts, 1)))
+        # pose rows for the pair loops, padded to a multiple of 8 (whole vectors, no tail)
+        self.scratch = np.zeros((8, -(-p.n_q // 8) * 8))
         self.args = (self.X, self.B, self.z_init, self.C, self.prm, self.xq, self.scratch)
 
     @staticmethod

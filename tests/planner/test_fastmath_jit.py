@@ -1,0 +1,77 @@
+"""The branch-free exp and arctangent of the compiled cost's vectorised pair loops agree
+with NumPy / the C library over wide ranges, tails and special values."""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from planner.cost_jit import atan2_bf, exp_
+
+
+@numba.njit
+def _exp_all(x: np.ndarray) -> np.ndarray:
+    out = np.empty_like(x)
+    for i in range(x.shape[0]):
+        out[i] = exp_(x[i])
+    return out
+
+
+@numba.njit
+def _atan2_all(y: np.ndarray, x: np.ndarray) -> np.ndarray:
+    out = np.empty_like(y)
+    for i in range(y.shape[0]):
+        out[i] = atan2_bf(y[i], x[i])
+    return out
+
+
+def test_exp_is_within_1_ulp_of_numpy_over_the_normal_range() -> None:
+    """Uniform over [-708, 709.7] and dense near 0 and near the -700 floor of the cost."""
+    rng = np.random.default_rng(0)
+    x = np.concatenate(
+        [
+            rng.uniform(-708.0, 709.7, 200_000),
+            rng.uniform(-1.0, 1.0, 100_000),
+            rng.uniform(-701.0, -699.0, 50_000),
+            rng.normal(0.0, 1e-8, 10_000),
+            np.arange(-1000, 1001) * (math.log(2) / 2),  # reduction boundaries
+        ]
+    )
+    x = x[(x > -708.0) & (x < 709.7)]
+    got, ref = _exp_all(x), np.exp(x)
+    ulp = np.abs(got - ref) / np.spacing(ref)
+    assert ulp.max() <= 1.0
+    assert exp_(-700.0) == math.exp(-700.0)
+    assert exp_(0.0) == 1.0 and abs(exp_(1.0) - math.e) <= np.spacing(math.e)
+
+
+def test_exp_tails_underflow_and_overflow_like_numpy() -> None:
+    """Subnormal results within one subnormal step, 0 below, inf above."""
+    x = np.concatenate([np.linspace(-745.2, -708.0, 20_000), np.linspace(709.7, 709.78, 1000)])
+    got, ref = _exp_all(x), np.exp(x)
+    assert np.all(np.abs(got - ref) <= 2 * 5e-324 + 1.0 * np.spacing(ref))
+    with np.errstate(over="ignore"):
+        big = np.array([709.79, 710.0, 800.0, 1e300])
+        assert np.all(_exp_all(big) == np.inf) and np.all(np.exp(big) == np.inf)
+    assert np.all(_exp_all(np.array([-745.2, -746.0, -800.0, -1e300])) == 0.0)
+
+
+def test_exp_special_values() -> None:
+    assert exp_(math.inf) == math.inf
+    assert exp_(-math.inf) == 0.0
+    assert math.isnan(exp_(math.nan))
+    assert exp_(-0.0) == 1.0
+
+
+def test_branch_free_atan2_is_within_2_ulp_of_the_c_library() -> None:
+    """Over y, x >= 0 spanning 16 decades of y / x, with the ends exact."""
+    rng = np.random.default_rng(1)
+    y = np.abs(rng.normal(size=100_000)) * 10 ** rng.uniform(-8, 8, 100_000)
+    x = np.abs(rng.normal(size=100_000))
+    got, ref = _atan2_all(y, x), np.arctan2(y, x)
+    assert np.max(np.abs(got - ref) / ref) <= 2 * 2.3e-16
+    assert atan2_bf(0.0, 1.0) == 0.0 and atan2_bf(0.0, 0.0) == 0.0
+    assert atan2_bf(1.0, 0.0) == math.pi / 2
+    assert atan2_bf(1.0, 1.0) == math.pi / 4
