@@ -5,16 +5,16 @@ written as loops that numba compiles once (``cache=True``: the machine code is k
 in ``__pycache__`` and reloaded by later processes). Everything constant during one
 optimisation is precomputed by :func:`build_jit_cost` into a few arrays:
 
-* ``B`` (N_q, N): the spline basis; ``X`` (N, 6): a work copy of the control points whose
-  first and last rows hold the fixed start and goal;
+* ``BT`` (N, N_q): the spline basis, transposed; ``X`` (N, 6): a work copy of the control
+  points whose first and last rows hold the fixed start and goal;
 * ``z_init`` (6 D,): the taught interior points (G2);
 * ``C`` (K, 16): per contact, position, unit force, unit moment, conjugate quaternion, the
   position weight (w1^p, or 0 without a force) and the orientation weight (w1^o, or 0
   without a moment) — see the ``_C_*`` column indices;
 * ``prm``: the scalar parameters (the ``_P_*`` indices).
 
-One evaluation fills the evaluation poses ``B @ X``, copies them into rows (structure of
-arrays: positions and unit quaternions, padded to whole vectors) and then, contact by
+One evaluation computes the evaluation poses ``B @ X`` as rows (structure of arrays:
+positions, rotation vectors and unit quaternions, padded to whole vectors), then, contact by
 contact, runs one branch-free loop over the poses that computes every pair's g1 = w1^p
 g1^p + w1^o h^p (h^v + h^psi) of (10), (20) in full and raises the pose's running max over
 contacts (9). With no branch and no call inside (a polynomial ``exp_`` and the Cephes
@@ -129,18 +129,26 @@ def acos_(c: float) -> float:
 
 
 @numba.njit(cache=True)
-def _fill_poses(z: Array, X: Array, B: Array, xq: Array) -> None:
-    """X[1:-1] = z (rows of 6), then xq = B @ X (N_q, 6)."""
+def _fill_poses(z: Array, X: Array, BT: Array, xq: Array, P: Array) -> None:
+    """X[1:-1] = z (rows of 6), then xq = B @ X (N_q, 6), also as the rows P[0:6]: each
+    entry summed over the control points in order (as a dot product would), vectorised
+    over the poses."""
     n = X.shape[0]
+    nq = BT.shape[1]
     for i in range(1, n - 1):
         for j in range(6):
             X[i, j] = z[6 * (i - 1) + j]
-    for k in range(B.shape[0]):
-        for j in range(6):
-            acc = 0.0
-            for i in range(n):
-                acc += B[k, i] * X[i, j]
-            xq[k, j] = acc
+    for j in range(6):
+        row = P[j]
+        for k in range(nq):
+            row[k] = 0.0
+        for i in range(n):
+            x = X[i, j]
+            b = BT[i]
+            for k in range(nq):
+                row[k] += b[k] * x
+        for k in range(nq):
+            xq[k, j] = row[k]
 
 
 # --- branch-free exp and arctangent for the vectorised pair loops -----------------------
@@ -239,23 +247,20 @@ def atan2_bf(y: float, x: float) -> float:
 
 
 @numba.njit(cache=True)
-def _fill_pose_rows(xq: Array, P: Array, orient: bool) -> None:
-    """P[0:3] = positions, P[3:7] = quaternions [x, y, z, w] (when orient), P[7] = 0:
-    the evaluation poses as rows (structure of arrays) for the pair loops."""
-    for k in range(xq.shape[0]):
-        P[0, k] = xq[k, 0]
-        P[1, k] = xq[k, 1]
-        P[2, k] = xq[k, 2]
-        P[7, k] = 0.0
+def _fill_pose_rows(nq: int, P: Array, orient: bool) -> None:
+    """From the pose rows P[0:6] (positions, rotation vectors): P[6:10] = quaternions
+    [x, y, z, w] (when orient) and P[10] = 0, the running max, for the pair loops."""
+    for k in range(nq):
+        P[10, k] = 0.0
     if orient:
-        for k in range(xq.shape[0]):
-            rx, ry, rz = xq[k, 3], xq[k, 4], xq[k, 5]
+        for k in range(nq):
+            rx, ry, rz = P[3, k], P[4, k], P[5, k]
             a = math.sqrt(rx * rx + ry * ry + rz * rz)
             sk = math.sin(0.5 * a) / max(a, 1e-300)
-            P[3, k] = rx * sk
-            P[4, k] = ry * sk
-            P[5, k] = rz * sk
-            P[6, k] = math.cos(0.5 * a)
+            P[6, k] = rx * sk
+            P[7, k] = ry * sk
+            P[8, k] = rz * sk
+            P[9, k] = math.cos(0.5 * a)
 
 
 @numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
@@ -368,10 +373,10 @@ def _g1_total(xq: Array, C: Array, prm: Array, scratch: Array) -> float:
     ``scratch``) raises each pose's running max; LLVM vectorises it.
     """
     orient = prm[_P_ORIENT] != 0.0
-    _fill_pose_rows(xq, scratch, orient)
+    _fill_pose_rows(xq.shape[0], scratch, orient)
     px, py, pz = scratch[0], scratch[1], scratch[2]
-    qx, qy, qz, qw = scratch[3], scratch[4], scratch[5], scratch[6]
-    best = scratch[7]
+    qx, qy, qz, qw = scratch[6], scratch[7], scratch[8], scratch[9]
+    best = scratch[10]
     for c in range(C.shape[0]):
         if orient and C[c, _C_WO] > 0.0:
             _pair_full(px, py, pz, qx, qy, qz, qw, best, C, c, prm)
@@ -425,10 +430,10 @@ def _shape_terms(z: Array, X: Array, xq: Array, z_init: Array, prm: Array) -> Ar
 
 @numba.njit(cache=True)
 def jit_terms(
-    z: Array, X: Array, B: Array, z_init: Array, C: Array, prm: Array, xq: Array, scratch: Array
+    z: Array, X: Array, BT: Array, z_init: Array, C: Array, prm: Array, xq: Array, scratch: Array
 ) -> Array:
     """(G1, G2, G3, G4) at the free variables z; X, xq and scratch are work arrays."""
-    _fill_poses(z, X, B, xq)
+    _fill_poses(z, X, BT, xq, scratch)
     out = np.empty(4)
     out[0] = _g1_total(xq, C, prm, scratch) if C.shape[0] > 0 else 0.0
     out[1:] = _shape_terms(z, X, xq, z_init, prm)
@@ -437,11 +442,11 @@ def jit_terms(
 
 @numba.njit(cache=True)
 def jit_cost(
-    z: Array, X: Array, B: Array, z_init: Array, C: Array, prm: Array, xq: Array, scratch: Array
+    z: Array, X: Array, BT: Array, z_init: Array, C: Array, prm: Array, xq: Array, scratch: Array
 ) -> float:
-    """L(z) of (7); X (N, 6), xq (N_q, 6) and scratch (8, N_q rounded up to a
-    multiple of 8) are work arrays."""
-    g = jit_terms(z, X, B, z_init, C, prm, xq, scratch)
+    """L(z) of (7) with BT = B^T (N, N_q); X (N, 6), xq (N_q, 6) and scratch (11, N_q
+    rounded up to a multiple of 8) are work arrays."""
+    g = jit_terms(z, X, BT, z_init, C, prm, xq, scratch)
     return prm[_P_A1] * g[0] + prm[_P_A2] * g[1] + prm[_P_A3] * g[2] + prm[_P_A4] * g[3]
 
 
@@ -507,14 +512,14 @@ def nelder_mead(
     fatol: float,
     xatol: float,
     X: Array,
-    B: Array,
+    BT: Array,
     z_init: Array,
     C: Array,
     prm: Array,
     xq: Array,
     scratch: Array,
 ) -> tuple[Array, float, int, int, bool]:
-    """SciPy's Nelder-Mead on jit_cost(., X, B, z_init, C, prm, xq, scratch); returns
+    """SciPy's Nelder-Mead on jit_cost(., X, BT, z_init, C, prm, xq, scratch); returns
     (x, fun, nfev, nit, converged). See :mod:`planner.optimizer_jit`; it lives here so that
     numba's cache, invalidated per defining file, never pairs it with a stale objective."""
     rho, chi, psi, sigma = 1.0, 2.0, 0.5, 0.5
@@ -532,7 +537,7 @@ def nelder_mead(
         if nfev >= maxfev:
             break
         nfev += 1
-        fsim[k] = jit_cost(sim[k], X, B, z_init, C, prm, xq, scratch)
+        fsim[k] = jit_cost(sim[k], X, BT, z_init, C, prm, xq, scratch)
     _sort_simplex(sim, fsim, order, tmp)
     nit = 1
     converged = False
@@ -548,7 +553,7 @@ def nelder_mead(
         for k in range(n):
             xr[k] = (1 + rho) * xbar[k] - rho * sim[-1, k]
         nfev += 1  # nfev < maxfev here
-        fxr = jit_cost(xr, X, B, z_init, C, prm, xq, scratch)
+        fxr = jit_cost(xr, X, BT, z_init, C, prm, xq, scratch)
         spent = False
         shrink = False
         if fxr < fsim[0]:
@@ -558,7 +563,7 @@ def nelder_mead(
                 spent = True
             else:
                 nfev += 1
-                fxe = jit_cost(xe, X, B, z_init, C, prm, xq, scratch)
+                fxe = jit_cost(xe, X, BT, z_init, C, prm, xq, scratch)
                 if fxe < fxr:
                     sim[-1] = xe
                     fsim[-1] = fxe
@@ -575,7 +580,7 @@ def nelder_mead(
                 spent = True
             else:
                 nfev += 1
-                fxc = jit_cost(xc, X, B, z_init, C, prm, xq, scratch)
+                fxc = jit_cost(xc, X, BT, z_init, C, prm, xq, scratch)
                 if fxc <= fxr:
                     sim[-1] = xc
                     fsim[-1] = fxc
@@ -588,7 +593,7 @@ def nelder_mead(
                 spent = True
             else:
                 nfev += 1
-                fxcc = jit_cost(xc, X, B, z_init, C, prm, xq, scratch)
+                fxcc = jit_cost(xc, X, BT, z_init, C, prm, xq, scratch)
                 if fxcc < fsim[-1]:
                     sim[-1] = xc
                     fsim[-1] = fxcc
@@ -602,7 +607,7 @@ def nelder_mead(
                     spent = True
                     break
                 nfev += 1
-                fsim[j] = jit_cost(sim[j], X, B, z_init, C, prm, xq, scratch)
+                fsim[j] = jit_cost(sim[j], X, BT, z_init, C, prm, xq, scratch)
         if not spent:
             nit += 1
         _sort_simplex(sim, fsim, order, tmp)
@@ -651,8 +656,9 @@ class JitCost:
         self.prm = prm
         self.xq = np.empty((p.n_q, 6))
         # pose rows for the pair loops, padded to a multiple of 8 (whole vectors, no tail)
-        self.scratch = np.zeros((8, -(-p.n_q // 8) * 8))
-        self.args = (self.X, self.B, self.z_init, self.C, self.prm, self.xq, self.scratch)
+        self.scratch = np.zeros((11, -(-p.n_q // 8) * 8))
+        self.BT = np.ascontiguousarray(self.B.T)
+        self.args = (self.X, self.BT, self.z_init, self.C, self.prm, self.xq, self.scratch)
 
     @staticmethod
     def _contact_array(contacts: list[Contact], p: MethodParams) -> Array:
