@@ -2,13 +2,10 @@
 
 from __future__ import annotations
 
-import contextlib
-import os
-import signal
 import socket
 import subprocess
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 import pytest
@@ -31,34 +28,12 @@ def port() -> int:
 
 
 @pytest.fixture
-def spawn() -> Iterator[Callable[..., subprocess.Popen[str]]]:
+def spawn(
+    process_group: Callable[[Sequence[str]], subprocess.Popen[str]],
+) -> Callable[..., subprocess.Popen[str]]:
     """Start ``python programs/<name> args...`` in a new session; kill its group at the end."""
-    procs: list[subprocess.Popen[str]] = []
 
     def start(name: str, *args: str) -> subprocess.Popen[str]:
-        env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONUNBUFFERED": "1"}
-        env.pop("ZENOH_CONFIG", None)
-        proc = subprocess.Popen(
-            [sys.executable, str(PROGRAMS / name), *args],
-            cwd=REPO,
-            env=env,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.PIPE,
-            text=True,
-            start_new_session=True,
-        )
-        procs.append(proc)
-        return proc
+        return process_group([sys.executable, str(PROGRAMS / name), *args])
 
-    try:
-        yield start
-    finally:
-        for proc in procs:
-            if proc.poll() is None:
-                try:
-                    os.killpg(proc.pid, signal.SIGCONT)
-                    os.killpg(proc.pid, signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
-            with contextlib.suppress(subprocess.TimeoutExpired):
-                proc.communicate(timeout=10)
+    return start
