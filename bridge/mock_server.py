@@ -13,14 +13,7 @@ import sys
 from collections.abc import Sequence
 
 from bridge.mock import Box, KinematicMockExecutor
-from bridge.node import ExecutorNode
-from protocol.liveliness import SILENCE_TIMEOUT_S
-from protocol.session import (
-    add_session_arguments,
-    config_from_args,
-    install_stop_handlers,
-    open_session,
-)
+from bridge.serve import add_executor_arguments, serve_executor, setup_logging
 
 log = logging.getLogger("touchpath.mock")
 
@@ -65,28 +58,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--max-speed", type=float, default=0.5, help="robot TCP speed limit, m/s")
     parser.add_argument("--scene", default=None, help="scene name reported in info")
-    parser.add_argument(
-        "--planner-timeout",
-        type=float,
-        default=SILENCE_TIMEOUT_S,
-        metavar="S",
-        help="stop when the planner heartbeat is silent this long, s",
-    )
-    parser.add_argument(
-        "--no-require-planner",
-        action="store_true",
-        help="accept trajectories without a planner heartbeat",
-    )
-    parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
-    add_session_arguments(parser)
+    add_executor_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     """Serve until SIGINT/SIGTERM; returns the exit code."""
-    logging.basicConfig(
-        level=logging.DEBUG if args.verbose else logging.INFO,
-        format="%(asctime)s %(name)s %(levelname)s %(message)s",
-    )
+    setup_logging(args)
     executor = KinematicMockExecutor(
         boxes=args.box,
         points_tcp=args.point or [(0.0, 0.0, 0.0)],
@@ -95,20 +72,14 @@ def run(args: argparse.Namespace) -> int:
         max_tcp_speed_m_s=args.max_speed,
         scene=args.scene,
     )
-    stop = install_stop_handlers()
-    with open_session(config_from_args(args)) as session:
-        node = ExecutorNode(
-            executor,
-            args.cell,
-            session,
-            planner_timeout_s=args.planner_timeout,
-            require_planner=not args.no_require_planner,
-            sender="mock",
-        )
-        log.info("mock executor serving cell %r with %d boxes", args.cell, len(args.box))
-        node.serve(stop)
+    code = serve_executor(
+        executor,
+        args,
+        "mock",
+        lambda: log.info("mock executor serving cell %r with %d boxes", args.cell, len(args.box)),
+    )
     log.info("mock executor stopped")
-    return 0
+    return code
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -17,13 +17,7 @@ import argparse
 import logging
 import sys
 
-from protocol.liveliness import SILENCE_TIMEOUT_S
-from protocol.session import (
-    add_session_arguments,
-    config_from_args,
-    install_stop_handlers,
-    open_session,
-)
+from bridge.serve import add_executor_arguments, serve_executor, setup_logging
 
 __all__ = ["add_arguments", "run"]
 
@@ -54,30 +48,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="reset",
         help="after a contact: reset the simulation to the start, or retrace the path",
     )
-    parser.add_argument(
-        "--planner-timeout",
-        type=float,
-        default=SILENCE_TIMEOUT_S,
-        metavar="S",
-        help="stop motion when the planner heartbeat is silent this long, s",
-    )
-    parser.add_argument(
-        "--no-require-planner",
-        action="store_true",
-        help="accept trajectories without a planner heartbeat (tests, manual driving)",
-    )
-    parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
-    add_session_arguments(parser)
+    add_executor_arguments(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     """Serve the simulator until SIGINT/SIGTERM; returns the exit code."""
-    logging.basicConfig(
-        level=logging.DEBUG if args.verbose else logging.INFO,
-        format="%(asctime)s %(name)s %(levelname)s %(message)s",
-    )
+    setup_logging(args)
     # Heavy imports here, so `touchpath sim --help` stays quick.
-    from bridge.node import ExecutorNode
     from simulator.executor import MujocoExecutor
 
     if args.noise is not None and not args.noise >= 0.0:
@@ -94,17 +71,8 @@ def run(args: argparse.Namespace) -> int:
     except (ValueError, OSError) as exc:  # TaskError is a ValueError
         print(f"touchpath sim: {exc}", file=sys.stderr)
         return 2
-    config = config_from_args(args, hub=True)
-    stop = install_stop_handlers()
-    with open_session(config) as session:
-        node = ExecutorNode(
-            executor,
-            args.cell,
-            session,
-            planner_timeout_s=args.planner_timeout,
-            require_planner=not args.no_require_planner,
-            sender="mujoco",
-        )
+
+    def ready() -> None:
         log.info(
             "simulator serving scene %s (seed %d, noise %.3g) on cell %r",
             args.scene or "(bare arm)",
@@ -112,5 +80,5 @@ def run(args: argparse.Namespace) -> int:
             executor.noise_sigma,
             args.cell,
         )
-        node.serve(stop)
-    return 0
+
+    return serve_executor(executor, args, "mujoco", ready)

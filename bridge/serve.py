@@ -1,0 +1,71 @@
+"""Running an executor as a process: the command-line flags every executor server shares and
+the serve loop (Zenoh session, ExecutorNode, SIGINT/SIGTERM). Used by the simulator server and
+the mock server; a hardware bridge's entry point can use it the same way."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+from collections.abc import Callable
+
+from bridge.executor import Executor
+from bridge.node import ExecutorNode
+from protocol.liveliness import SILENCE_TIMEOUT_S
+from protocol.session import (
+    add_session_arguments,
+    config_from_args,
+    install_stop_handlers,
+    open_session,
+)
+
+
+def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
+    """Watchdog, logging and Zenoh flags of an executor server."""
+    parser.add_argument(
+        "--planner-timeout",
+        type=float,
+        default=SILENCE_TIMEOUT_S,
+        metavar="S",
+        help="stop motion when the planner heartbeat is silent this long, s",
+    )
+    parser.add_argument(
+        "--no-require-planner",
+        action="store_true",
+        help="accept trajectories without a planner heartbeat (tests, manual driving)",
+    )
+    parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
+    add_session_arguments(parser)
+
+
+def setup_logging(args: argparse.Namespace) -> None:
+    """Log to stderr at INFO, or DEBUG with ``-v``."""
+    logging.basicConfig(
+        level=logging.DEBUG if args.verbose else logging.INFO,
+        format="%(asctime)s %(name)s %(levelname)s %(message)s",
+    )
+
+
+def serve_executor(
+    executor: Executor,
+    args: argparse.Namespace,
+    sender: str,
+    on_ready: Callable[[], None] | None = None,
+) -> int:
+    """Serve ``executor`` on ``args.cell`` until SIGINT/SIGTERM; returns the exit code 0.
+
+    ``on_ready`` runs once the node is declared (e.g. to log what is being served).
+    """
+    stop = install_stop_handlers()
+    with open_session(config_from_args(args, hub=True)) as session:
+        node = ExecutorNode(
+            executor,
+            args.cell,
+            session,
+            planner_timeout_s=args.planner_timeout,
+            require_planner=not args.no_require_planner,
+            sender=sender,
+        )
+        if on_ready is not None:
+            on_ready()
+        node.serve(stop)
+    return 0
