@@ -15,13 +15,16 @@ optimisation is precomputed by :func:`build_jit_cost` into a few arrays:
 
 One evaluation computes the evaluation poses ``B @ X`` as rows (structure of arrays:
 positions, rotation vectors and unit quaternions, padded to whole vectors), then, contact by
-contact, runs one branch-free loop over the poses that computes every pair's g1 = w1^p
-g1^p + w1^o h^p (h^v + h^psi) of (10), (20) in full and raises the pose's running max over
-contacts (9). With no branch and no call inside (a polynomial ``exp_`` and the Cephes
-arctangent ``atan2_bf`` written with selects, integer bit casts for 2^k,
+contact, runs branch-free loops over the poses that compute every pair's g1 = w1^p g1^p +
+w1^o h^p (h^v + h^psi) of (10), (20) in full and raise the pose's running max over
+contacts (9). With no branch and no call inside (a polynomial ``exp_``, ``sincos_`` and the
+Cephes arctangent ``atan_ratio`` written with selects, integer bit casts for 2^k,
 ``error_model="numpy"``, FMA contraction the only fast-math flag), LLVM vectorises these
-loops; the C library's exp, atan2 and acos, scalar calls, are not used there. The kernel's
-floors are kept: the bump is exp(-700) where t^2 >= 0.999 or the exponent is below -700.
+loops, with 512-bit vectors where the CPU has them (:mod:`planner.jit_target`); the C
+library's exp, sin, cos, atan2 and acos, scalar calls, are not used there. Divisions, the
+slowest vector operation, are shared: the two arctangents of a pair take one, and the sum of
+the three sigmoids of (20) another. The kernel's floors are kept: the bump is exp(-700)
+where t^2 >= 0.999 or the exponent is below -700.
 """
 
 from __future__ import annotations
@@ -37,6 +40,7 @@ from numba import types
 from numba.extending import intrinsic
 from numpy.typing import NDArray
 
+from planner import jit_target
 from planner.contact import Contact
 from planner.cost_kernel import AXIS_UNDEFINED_BELOW_RAD, WRENCH_EPS, rotvec_to_quat
 from planner.errors import PlannerError
@@ -46,15 +50,16 @@ from planner.spline import basis
 Array = NDArray[np.float64]
 
 __all__ = [
+    "SINCOS_MAX_ARG",
     "JitCost",
-    "acos_",
-    "atan2_bf",
-    "atan2_pos",
+    "atan2_nn",
+    "atan_ratio",
     "build_jit_cost",
     "exp_",
     "jit_cost",
     "jit_terms",
     "nelder_mead",
+    "sincos_",
 ]
 
 # Columns of the contact array C (K, 16).
@@ -75,12 +80,20 @@ _P_WP, _P_WO = 13, 14
 _P_ORIENT = 15  # 1.0 when any contact has an orientation term
 _P_LEN = 16
 
+# Rows of the work array ``scratch`` (_S_ROWS, N_q padded): 0-2 positions, 3-5 rotation
+# vectors, 6-9 quaternions [x, y, z, w], 10 the running max over contacts, 11-14 the
+# values carried between the loops of _pair_full.
+_S_ROWS = 15
+
+jit_target.configure()  # before anything here is compiled or loaded from the cache
+
 # The kernel's treatment of the bump: t^2 clipped at 0.999 and the exponent floored at -700,
 # so where the bump is 0 the kernel has exp(-700); the same value is used here.
 _T2_CLIP = 0.999
 _EXP_FLOOR = -700.0
 _FLOOR_VALUE = math.exp(_EXP_FLOOR)
-_HALF_AXIS_EPS = 0.5 * AXIS_UNDEFINED_BELOW_RAD
+# The kernel's "no axis" test psi / 2 < eps / 2 as a test on sv = |vector part| = sin(psi / 2).
+_SIN_HALF_AXIS_EPS = math.sin(0.5 * AXIS_UNDEFINED_BELOW_RAD)
 
 
 # Cephes' arctan: x + x^3 P(x^2) / Q(x^2) on [0, 0.66] (peak relative error 2.6e-18), after
@@ -101,31 +114,6 @@ _ATAN_Q = (
 )
 _MOREBITS = 6.123233995736765886130e-17
 _T3P8 = 2.41421356237309504880  # tan(3 pi / 8)
-
-
-@numba.njit(cache=True)
-def atan2_pos(y: float, x: float) -> float:
-    """atan2(y, x) for y, x >= 0 (not both 0), rad; Cephes' reduction and rational core,
-    about three times faster than the C library's here and within 2 ulp of it."""
-    if y > _T3P8 * x:
-        base, t, more = 0.5 * math.pi, -x / y, _MOREBITS
-    elif y > 0.66 * x:
-        base, t, more = 0.25 * math.pi, (y - x) / (y + x), 0.5 * _MOREBITS
-    else:
-        if y == 0.0:
-            return 0.0
-        base, t, more = 0.0, y / x, 0.0
-    z = t * t
-    p = (((_ATAN_P[0] * z + _ATAN_P[1]) * z + _ATAN_P[2]) * z + _ATAN_P[3]) * z + _ATAN_P[4]
-    q = ((((z + _ATAN_Q[0]) * z + _ATAN_Q[1]) * z + _ATAN_Q[2]) * z + _ATAN_Q[3]) * z
-    q += _ATAN_Q[4]
-    return base + ((t * (z * p / q) + t) + more)
-
-
-@numba.njit(cache=True)
-def acos_(c: float) -> float:
-    """arccos(c) for c in [-1, 1] as 2 atan2(sqrt(1 - c), sqrt(1 + c)), rad."""
-    return 2.0 * atan2_pos(math.sqrt(1.0 - c), math.sqrt(1.0 + c))
 
 
 @numba.njit(cache=True)
@@ -151,9 +139,9 @@ def _fill_poses(z: Array, X: Array, BT: Array, xq: Array, P: Array) -> None:
             xq[k, j] = row[k]
 
 
-# --- branch-free exp and arctangent for the vectorised pair loops -----------------------
-# The pair loops below run over the evaluation poses with no branch and no call, so that
-# LLVM vectorises them (the C library's exp, atan2 and acos are scalar calls it cannot).
+# --- branch-free exp, sine, cosine and arctangent for the vectorised loops --------------
+# The loops over the evaluation poses have no branch and no call, so that LLVM vectorises
+# them (the C library's exp, sin, cos and atan2 are scalar calls it cannot).
 # error_model="numpy" drops numba's division-by-zero check (a branch out of the loop; no
 # divisor here can be 0); the one fast-math flag, "contract", lets LLVM fuse a * b + c into
 # one FMA (one rounding instead of two); NaN, inf and signed zeros keep IEEE semantics.
@@ -227,47 +215,166 @@ def exp_(x: float) -> float:
     return y if x == x else x
 
 
-@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
-def atan2_bf(y: float, x: float) -> float:
-    """:func:`atan2_pos` without branches: the same operations, fused into FMAs (within
-    2 ulp of the C library's too)."""
+# sin and cos: x = k pi/2 + r, |r| <= pi/4, with pi/2 in three parts of 33, 33 and 53 bits
+# (k * part exact for |k| < 2^20, so |x| < 1.6e6), then Taylor's series in r to r^15 (sin)
+# and r^16 (cos), truncation below 5e-17 absolute, and the quadrant k mod 4.
+def _pio2_parts() -> tuple[float, float, float]:
+    """pi/2 as hi + mid + lo, hi and mid with 33 significant bits."""
+    from fractions import Fraction
+
+    digits = "1.57079632679489661923132169163975144209858469968755291048747229615390820"
+    rest = Fraction(digits)
+    parts = []
+    for bits in (33, 33):
+        m, e = math.frexp(float(rest))
+        part = math.ldexp(math.floor(math.ldexp(m, bits)), e - bits)
+        parts.append(part)
+        rest -= Fraction(part)
+    parts.append(float(rest))
+    return parts[0], parts[1], parts[2]
+
+
+_PIO2_1, _PIO2_2, _PIO2_3 = _pio2_parts()
+_TWO_OVER_PI = 2.0 / math.pi
+_SIN_C = tuple((-1.0) ** n / math.factorial(2 * n + 1) for n in range(1, 8))  # r^3 .. r^15
+_COS_C = tuple((-1.0) ** n / math.factorial(2 * n) for n in range(2, 9))  # r^4 .. r^16
+#: Largest |x| for which :func:`sincos_` reduces exactly.
+SINCOS_MAX_ARG = 1.5e6
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH, inline="always")
+def sincos_(x: float) -> tuple[float, float]:
+    """(sin x, cos x) without branches for |x| <= SINCOS_MAX_ARG, within 2 ulp (or 2e-16
+    absolute) of the C library's."""
+    kd = x * _TWO_OVER_PI + _SHIFTER
+    k = kd - _SHIFTER
+    ki = _f64_bits(kd) - _f64_bits(_SHIFTER)
+    r = ((x - k * _PIO2_1) - k * _PIO2_2) - k * _PIO2_3
+    z = r * r
+    s = _SIN_C
+    ps = ((((((s[6] * z + s[5]) * z + s[4]) * z + s[3]) * z + s[2]) * z + s[1]) * z) + s[0]
+    sn = r + r * z * ps
+    c = _COS_C
+    pc = ((((((c[6] * z + c[5]) * z + c[4]) * z + c[3]) * z + c[2]) * z + c[1]) * z) + c[0]
+    cs = (1.0 - 0.5 * z) + (z * z) * pc
+    # quadrant k mod 4: sin = sn, cs, -sn, -cs and cos = cs, -sn, -cs, sn; with one select
+    # and exact sign factors, not a chain of comparisons (LLVM would make it a switch,
+    # which it does not vectorise)
+    odd = (ki & 1) != 0
+    sin_x = (cs if odd else sn) * (1.0 - 2.0 * ((ki >> 1) & 1))
+    cos_x = (sn if odd else cs) * (1.0 - 2.0 * (((ki + 1) >> 1) & 1))
+    return sin_x, cos_x
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH, inline="always")
+def atan_ratio(y: float, x: float) -> tuple[float, float, float]:
+    """atan2(y, x) for y, x >= 0, not both 0, as (base, num, den) with the angle
+    base + num / den (rad): Cephes' reduction and rational arctan with the polynomials
+    evaluated in num^2 and den^2 (homogeneous), so that one division gives the angle and
+    several angles can share one division (see :func:`atan2_nn`)."""
     big = y > _T3P8 * x
     mid = y > 0.66 * x
     num = -x if big else (y - x if mid else y)
     den = y if big else (y + x if mid else x)
     base = 0.5 * math.pi if big else (0.25 * math.pi if mid else 0.0)
     more = _MOREBITS if big else (0.5 * _MOREBITS if mid else 0.0)
-    t = num / den
-    z = t * t
-    p = (((_ATAN_P[0] * z + _ATAN_P[1]) * z + _ATAN_P[2]) * z + _ATAN_P[3]) * z + _ATAN_P[4]
-    q = ((((z + _ATAN_Q[0]) * z + _ATAN_Q[1]) * z + _ATAN_Q[2]) * z + _ATAN_Q[3]) * z
-    q += _ATAN_Q[4]
-    res = base + ((t * (z * p / q) + t) + more)
+    # t = num / den, z = t^2: t (1 + z p(z) / q(z)) = num (Q + u P) / (den Q) with u = num^2,
+    # v = den^2, P = v^4 p(u / v), Q = v^5 q(u / v).
+    u = num * num
+    v = den * den
+    v2 = v * v
+    v3 = v2 * v
+    v4 = v2 * v2
+    p, q = _ATAN_P, _ATAN_Q
+    pp = (((p[0] * u + p[1] * v) * u + p[2] * v2) * u + p[3] * v3) * u + p[4] * v4
+    qq = (((u + q[0] * v) * u + q[1] * v2) * u + q[2] * v3) * u + q[3] * v4
+    qq = qq * u + q[4] * (v4 * v)
+    return base + more, num * (qq + u * pp), den * qq
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
+def atan2_nn(y: float, x: float) -> float:
+    """atan2(y, x) for y, x >= 0 (rad) from :func:`atan_ratio`, within 2 ulp of the C
+    library's; 0 where y = 0."""
+    base, num, den = atan_ratio(y, x)
+    res = base + num / den
     return 0.0 if y == 0.0 else res
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
+def _quat_rows(P: Array, nq: int) -> None:
+    """P[6:10, :nq] = the unit quaternions [x, y, z, w] of the rotation vectors P[3:6]."""
+    rx, ry, rz = P[3], P[4], P[5]
+    qx, qy, qz, qw = P[6], P[7], P[8], P[9]
+    for k in range(nq):
+        a = math.sqrt(rx[k] * rx[k] + ry[k] * ry[k] + rz[k] * rz[k])
+        sin_h, cos_h = sincos_(0.5 * a)
+        sk = sin_h / (a if a > 1e-300 else 1e-300)  # sin(a/2)/a loses nothing for small a
+        qx[k] = rx[k] * sk
+        qy[k] = ry[k] * sk
+        qz[k] = rz[k] * sk
+        qw[k] = cos_h
 
 
 @numba.njit(cache=True)
 def _fill_pose_rows(nq: int, P: Array, orient: bool) -> None:
     """From the pose rows P[0:6] (positions, rotation vectors): P[6:10] = quaternions
-    [x, y, z, w] (when orient) and P[10] = 0, the running max, for the pair loops."""
+    [x, y, z, w] (when orient) and P[10] = 0, the running max, for the pair loops. The
+    padding beyond nq keeps the identity quaternion set by :class:`JitCost`."""
     for k in range(nq):
         P[10, k] = 0.0
-    if orient:
+    if not orient:
+        return
+    big = 0.0
+    for j in range(3, 6):
         for k in range(nq):
-            rx, ry, rz = P[3, k], P[4, k], P[5, k]
-            a = math.sqrt(rx * rx + ry * ry + rz * rz)
-            sk = math.sin(0.5 * a) / max(a, 1e-300)
-            P[6, k] = rx * sk
-            P[7, k] = ry * sk
-            P[8, k] = rz * sk
-            P[9, k] = math.cos(0.5 * a)
+            big = max(big, abs(P[j, k]))
+    if big < SINCOS_MAX_ARG:  # |r| <= sqrt(3) big, so |r| / 2 < SINCOS_MAX_ARG
+        _quat_rows(P, nq)
+        return
+    for k in range(nq):  # absurd rotation vectors: the C library reduces them
+        rx, ry, rz = P[3, k], P[4, k], P[5, k]
+        a = math.sqrt(rx * rx + ry * ry + rz * rz)
+        sk = math.sin(0.5 * a) / max(a, 1e-300)
+        P[6, k] = rx * sk
+        P[7, k] = ry * sk
+        P[8, k] = rz * sk
+        P[9, k] = math.cos(0.5 * a)
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH, inline="always")
+def _bump(
+    dx: float,
+    dy: float,
+    dz: float,
+    fx: float,
+    fy: float,
+    fz: float,
+    hb: float,
+    inv_g: float,
+    half: float,
+    inv_s2: float,
+    lnwp: float,
+    has_f: bool,
+) -> tuple[float, float]:
+    """(w1^p g1^p of (10), |d|^2) for the offset d = p^q - p^c: the plateau bump along
+    f_hat times the Gaussian across it, exp(-700) where the bump is 0 (the kernel's floor)."""
+    d2 = dx * dx + dy * dy + dz * dz
+    s = dx * fx + dy * fy + dz * fz
+    t = abs((s + hb) * inv_g) - half
+    t = t if t > 0.0 else 0.0
+    t2 = t * t
+    t2c = t2 if t2 < _T2_CLIP else _T2_CLIP
+    rho2 = d2 - s * s
+    rho2 = rho2 if rho2 > 0.0 else 0.0
+    arg = lnwp - 1.0 / (1.0 - t2c) - rho2 * inv_s2
+    e = exp_(arg)
+    return (e if (has_f and t2 < _T2_CLIP and arg > _EXP_FLOOR) else _FLOOR_VALUE), d2
 
 
 @numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
-def _pair_position(
-    px: Array, py: Array, pz: Array, best: Array, C: Array, c: int, prm: Array
-) -> None:
-    """best = max(best, w1^p g1^p) over the poses for contact c (no moment)."""
+def _pair_position(P: Array, C: Array, c: int, prm: Array) -> None:
+    """P[10] = max(P[10], w1^p g1^p) over the poses for contact c (no moment)."""
     beta, gamma, sigma = prm[_P_BETA], prm[_P_GAMMA], prm[_P_SIGMA]
     inv_g = 1.0 / gamma
     half = 0.5 * beta * inv_g
@@ -277,41 +384,27 @@ def _pair_position(
     has_f = C[c, _C_WP] > 0.0
     lnwp = C[c, _C_LNWP]
     hb = 0.5 * beta
+    px, py, pz, best = P[0], P[1], P[2], P[10]
     for k in range(best.shape[0]):
-        dx = px[k] - cx
-        dy = py[k] - cy
-        dz = pz[k] - cz
-        d2 = dx * dx + dy * dy + dz * dz
-        s = dx * fx + dy * fy + dz * fz
-        t = abs((s + hb) * inv_g) - half
-        t = t if t > 0.0 else 0.0
-        t2 = t * t
-        t2c = t2 if t2 < _T2_CLIP else _T2_CLIP
-        rho2 = d2 - s * s
-        rho2 = rho2 if rho2 > 0.0 else 0.0
-        arg = lnwp - 1.0 / (1.0 - t2c) - rho2 * inv_s2
-        e = exp_(arg)
-        g = e if (has_f and t2 < _T2_CLIP and arg > _EXP_FLOOR) else _FLOOR_VALUE
+        g, _ = _bump(
+            px[k] - cx, py[k] - cy, pz[k] - cz, fx, fy, fz, hb, inv_g, half, inv_s2, lnwp, has_f
+        )
         b = best[k]
         best[k] = g if g > b else b
 
 
+# Exponents of the three sigmoids of (20) are clipped here so that the product of their
+# 1 + e^x stays finite; beyond it a sigmoid is below e^-230 = 1e-100, added to terms of
+# order 1e-3 or more.
+_SIG_CLIP = 230.0
+
+
 @numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
-def _pair_full(
-    px: Array,
-    py: Array,
-    pz: Array,
-    qxa: Array,
-    qya: Array,
-    qza: Array,
-    qwa: Array,
-    best: Array,
-    C: Array,
-    c: int,
-    prm: Array,
-) -> None:
-    """best = max(best, g1) over the poses for contact c with a moment: g1 = w1^p g1^p +
-    w1^o h^p (h^v + h^psi) of (10), (20)."""
+def _pair_full(P: Array, C: Array, c: int, prm: Array) -> None:
+    """P[10] = max(P[10], g1) over the poses for contact c with a moment: g1 = w1^p g1^p +
+    w1^o h^p (h^v + h^psi) of (10), (20). Three loops (rows P[11:15] carry the values
+    between them) rather than one: each is short enough for the processor to overlap
+    several poses' long dependency chains."""
     beta, gamma, sigma = prm[_P_BETA], prm[_P_GAMMA], prm[_P_SIGMA]
     a_p, b_p = prm[_P_AP], prm[_P_BP]
     a_v, b_v, a_psi, b_psi = prm[_P_AV], prm[_P_BV], prm[_P_APSI], prm[_P_BPSI]
@@ -326,41 +419,43 @@ def _pair_full(
     lnwp = C[c, _C_LNWP]
     w_o = C[c, _C_WO]
     hb = 0.5 * beta
-    for k in range(best.shape[0]):
-        dx = px[k] - cx
-        dy = py[k] - cy
-        dz = pz[k] - cz
-        d2 = dx * dx + dy * dy + dz * dz
-        # position term w1^p g1^p: plateau bump along f_hat times a Gaussian across it
-        s = dx * fx + dy * fy + dz * fz
-        t = abs((s + hb) * inv_g) - half
-        t = t if t > 0.0 else 0.0
-        t2 = t * t
-        t2c = t2 if t2 < _T2_CLIP else _T2_CLIP
-        rho2 = d2 - s * s
-        rho2 = rho2 if rho2 > 0.0 else 0.0
-        arg = lnwp - 1.0 / (1.0 - t2c) - rho2 * inv_s2
-        e = exp_(arg)
-        gp = e if (has_f and t2 < _T2_CLIP and arg > _EXP_FLOOR) else _FLOOR_VALUE
-        # w1^o h^p
-        h = w_o / (1.0 + exp_(a_p * (math.sqrt(d2) - b_p)))
-        # q^q (x) conj(q^c), [x, y, z, w]
+    px, py, pz, best = P[0], P[1], P[2], P[10]
+    qxa, qya, qza, qwa = P[6], P[7], P[8], P[9]
+    gpa, epa, hpa, tha = P[11], P[12], P[13], P[14]
+    n = best.shape[0]
+    for k in range(n):  # position term, and e^x of h^p = 1 / (1 + e^x)
+        gp, d2 = _bump(
+            px[k] - cx, py[k] - cy, pz[k] - cz, fx, fy, fz, hb, inv_g, half, inv_s2, lnwp, has_f
+        )
+        gpa[k] = gp
+        xp = a_p * (math.sqrt(d2) - b_p)
+        epa[k] = exp_(xp if xp < _SIG_CLIP else _SIG_CLIP)
+    for k in range(n):  # psi / 2 and theta of q^q (x) conj(q^c), [x, y, z, w]
         qx, qy, qz, qw = qxa[k], qya[k], qza[k], qwa[k]
         vx = qw * bx + bw * qx + qy * bz - qz * by
         vy = qw * by + bw * qy + qz * bx - qx * bz
         vz = qw * bz + bw * qz + qx * by - qy * bx
         w = qw * bw - qx * bx - qy * by - qz * bz
         sv = math.sqrt(vx * vx + vy * vy + vz * vz)
-        half_psi = atan2_bf(sv, abs(w))
+        # cos theta between the axis sign(w) vec / |vec| and v^c, theta = acos as the
+        # kernel's: 2 atan2(sqrt(1 - c), sqrt(1 + c)); both arctangents share a division.
         dot = vx * vcx + vy * vcy + vz * vcz
         cos_t = dot / math.copysign(sv + 1e-300, w)
         cos_t = cos_t if cos_t > -1.0 else -1.0
         cos_t = cos_t if cos_t < 1.0 else 1.0
-        cos_t = -1.0 if half_psi < _HALF_AXIS_EPS else cos_t  # no axis: theta = pi
-        theta = 2.0 * atan2_bf(math.sqrt(1.0 - cos_t), math.sqrt(1.0 + cos_t))
-        h_v = 1.0 / (1.0 + exp_(-a_v * (theta - b_v)))
-        h_psi = 1.0 / (1.0 + exp_(a_psi * (2.0 * half_psi - b_psi)))
-        g = gp + h * (h_v + h_psi)
+        # no axis (psi / 2 below the kernel's bound, sv = sin(psi / 2)): theta = acos(-1) = pi
+        cos_t = -1.0 if sv < _SIN_HALF_AXIS_EPS else cos_t
+        base_h, num_h, den_h = atan_ratio(sv, abs(w))
+        base_t, num_t, den_t = atan_ratio(math.sqrt(1.0 - cos_t), math.sqrt(1.0 + cos_t))
+        inv = 1.0 / (den_h * den_t)
+        hpa[k] = base_h + num_h * den_t * inv
+        tha[k] = 2.0 * (base_t + num_t * den_h * inv)
+    for k in range(n):  # g1 = w1^p g1^p + w1^o (h^v + h^psi) / (1 + e^x), one division
+        xv = -a_v * (tha[k] - b_v)
+        xs = a_psi * (2.0 * hpa[k] - b_psi)
+        ev = exp_(xv if xv < _SIG_CLIP else _SIG_CLIP)
+        es = exp_(xs if xs < _SIG_CLIP else _SIG_CLIP)
+        g = gpa[k] + w_o * (2.0 + ev + es) / ((1.0 + epa[k]) * (1.0 + ev) * (1.0 + es))
         b = best[k]
         best[k] = g if g > b else b
 
@@ -369,20 +464,18 @@ def _pair_full(
 def _g1_total(xq: Array, C: Array, prm: Array, scratch: Array) -> float:
     """G1 of (8): the sum over poses of the max over contacts of g1 (9), (10), (20).
 
-    Contacts outer, poses inner: per contact one branch-free loop over the poses (rows of
-    ``scratch``) raises each pose's running max; LLVM vectorises it.
+    Contacts outer, poses inner: per contact branch-free loops over the poses (rows of
+    ``scratch``) raise each pose's running max; LLVM vectorises them.
     """
     orient = prm[_P_ORIENT] != 0.0
     _fill_pose_rows(xq.shape[0], scratch, orient)
-    px, py, pz = scratch[0], scratch[1], scratch[2]
-    qx, qy, qz, qw = scratch[6], scratch[7], scratch[8], scratch[9]
-    best = scratch[10]
     for c in range(C.shape[0]):
         if orient and C[c, _C_WO] > 0.0:
-            _pair_full(px, py, pz, qx, qy, qz, qw, best, C, c, prm)
+            _pair_full(scratch, C, c, prm)
         else:
-            _pair_position(px, py, pz, best, C, c, prm)
+            _pair_position(scratch, C, c, prm)
     total = 0.0
+    best = scratch[10]
     for k in range(xq.shape[0]):
         total += best[k]
     return total
@@ -444,8 +537,8 @@ def jit_terms(
 def jit_cost(
     z: Array, X: Array, BT: Array, z_init: Array, C: Array, prm: Array, xq: Array, scratch: Array
 ) -> float:
-    """L(z) of (7) with BT = B^T (N, N_q); X (N, 6), xq (N_q, 6) and scratch (11, N_q
-    rounded up to a multiple of 8) are work arrays."""
+    """L(z) of (7) with BT = B^T (N, N_q); X (N, 6), xq (N_q, 6) and scratch (15, N_q
+    rounded up to a multiple of 8, row 9 ones) are work arrays."""
     g = jit_terms(z, X, BT, z_init, C, prm, xq, scratch)
     return prm[_P_A1] * g[0] + prm[_P_A2] * g[1] + prm[_P_A3] * g[2] + prm[_P_A4] * g[3]
 
@@ -655,8 +748,10 @@ class JitCost:
         prm[_P_ORIENT] = float(np.any(self.C[:, _C_WO] > 0.0))
         self.prm = prm
         self.xq = np.empty((p.n_q, 6))
-        # pose rows for the pair loops, padded to a multiple of 8 (whole vectors, no tail)
-        self.scratch = np.zeros((11, -(-p.n_q // 8) * 8))
+        # pose rows for the pair loops (see _g1_total), padded to a multiple of 8 (whole
+        # vectors, no tail); the padding holds the identity quaternion, a valid pose.
+        self.scratch = np.zeros((_S_ROWS, -(-p.n_q // 8) * 8))
+        self.scratch[9] = 1.0
         self.BT = np.ascontiguousarray(self.B.T)
         self.args = (self.X, self.BT, self.z_init, self.C, self.prm, self.xq, self.scratch)
 

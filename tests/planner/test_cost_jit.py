@@ -116,23 +116,3 @@ def test_compiled_cost_packs_like_the_kernel_and_rejects_bad_shapes() -> None:
         jit(z[:-1])
     with pytest.raises(PlannerError):
         build_jit_cost(X_init[:2], contacts, params)
-
-
-def test_compiled_arctangents_are_within_2_ulp_of_the_c_library() -> None:
-    """atan2_pos and acos_ (Cephes' rational arctan) agree with math.atan2 and math.acos
-    to 2 ulp over their ranges, with the ends exact."""
-    import math
-
-    from planner.cost_jit import acos_, atan2_pos
-
-    rng = np.random.default_rng(0)
-    y = np.abs(rng.normal(size=20000)) * 10 ** rng.uniform(-8, 8, 20000)
-    x = np.abs(rng.normal(size=20000))
-    pairs = zip(y, x, strict=True)
-    worst = max(abs(atan2_pos(a, b) - math.atan2(a, b)) / math.atan2(a, b) for a, b in pairs)
-    assert worst <= 2 * 2.3e-16
-    c = rng.uniform(-1, 1, 20000)
-    worst = max(abs(acos_(v) - math.acos(v)) / math.acos(v) for v in c)
-    assert worst <= 4 * 2.3e-16
-    assert acos_(1.0) == 0.0 and acos_(-1.0) == math.pi and atan2_pos(0.0, 1.0) == 0.0
-    assert atan2_pos(1.0, 0.0) == math.pi / 2

@@ -1,5 +1,5 @@
-"""The branch-free exp and arctangent of the compiled cost's vectorised pair loops agree
-with NumPy / the C library over wide ranges, tails and special values."""
+"""The branch-free exp, sine, cosine and arctangent of the compiled cost's vectorised loops
+agree with NumPy / the C library over wide ranges, tails and special values."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import math
 import numba
 import numpy as np
 
-from planner.cost_jit import atan2_bf, exp_
+from planner.cost_jit import SINCOS_MAX_ARG, atan2_nn, exp_, sincos_
 
 
 @numba.njit
@@ -23,7 +23,7 @@ def _exp_all(x: np.ndarray) -> np.ndarray:
 def _atan2_all(y: np.ndarray, x: np.ndarray) -> np.ndarray:
     out = np.empty_like(y)
     for i in range(y.shape[0]):
-        out[i] = atan2_bf(y[i], x[i])
+        out[i] = atan2_nn(y[i], x[i])
     return out
 
 
@@ -66,12 +66,40 @@ def test_exp_special_values() -> None:
 
 
 def test_branch_free_atan2_is_within_2_ulp_of_the_c_library() -> None:
-    """Over y, x >= 0 spanning 16 decades of y / x, with the ends exact."""
+    """Over y, x >= 0 spanning 16 decades of y / x (homogeneous Cephes form), ends exact."""
     rng = np.random.default_rng(1)
     y = np.abs(rng.normal(size=100_000)) * 10 ** rng.uniform(-8, 8, 100_000)
     x = np.abs(rng.normal(size=100_000))
     got, ref = _atan2_all(y, x), np.arctan2(y, x)
     assert np.max(np.abs(got - ref) / ref) <= 2 * 2.3e-16
-    assert atan2_bf(0.0, 1.0) == 0.0 and atan2_bf(0.0, 0.0) == 0.0
-    assert atan2_bf(1.0, 0.0) == math.pi / 2
-    assert atan2_bf(1.0, 1.0) == math.pi / 4
+    assert atan2_nn(0.0, 1.0) == 0.0 and atan2_nn(0.0, 0.0) == 0.0
+    assert atan2_nn(1.0, 0.0) == math.pi / 2
+    assert atan2_nn(1.0, 1.0) == math.pi / 4
+
+
+@numba.njit
+def _sincos_all(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    s, c = np.empty_like(x), np.empty_like(x)
+    for i in range(x.shape[0]):
+        s[i], c[i] = sincos_(x[i])
+    return s, c
+
+
+def test_branch_free_sincos_is_within_2_ulp_of_numpy_up_to_its_range() -> None:
+    """Within 2 ulp or 2e-16 absolute of np.sin / np.cos for |x| up to SINCOS_MAX_ARG,
+    dense at the quadrant boundaries k pi / 4 where the reduction switches."""
+    rng = np.random.default_rng(3)
+    x = np.concatenate(
+        [
+            rng.uniform(-10.0, 10.0, 200_000),
+            rng.uniform(-SINCOS_MAX_ARG, SINCOS_MAX_ARG, 50_000),
+            np.arange(-400, 401) * (math.pi / 4) + rng.normal(0.0, 1e-12, 801),
+            rng.normal(0.0, 1e-6, 10_000),
+        ]
+    )
+    s, c = _sincos_all(x)
+    for got, ref in ((s, np.sin(x)), (c, np.cos(x))):
+        err = np.abs(got - ref)
+        assert np.all(err <= np.maximum(2.0 * np.spacing(np.abs(ref)), 2e-16))
+    assert sincos_(0.0) == (0.0, 1.0)
+    assert sincos_(-0.0)[1] == 1.0
