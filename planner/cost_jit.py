@@ -174,15 +174,35 @@ _f64_bits: Any = intrinsic(_f64_bits_typer)
 _bits_f64: Any = intrinsic(_bits_f64_typer)
 
 
-# exp: x = k ln 2 + r, |r| <= ln 2 / 2 (Cody and Waite's two-part ln 2, fdlibm's split:
-# k ln2_hi is exact for |k| < 2^21), exp(r) = 1 + r + r^2 q(r) with q Taylor's to r^11
-# (truncation below 5e-18 relative), then times 2^k as two powers of two built from bits,
-# so that overflow gives inf and underflow rounds once into the subnormals.
-_LOG2E = 1.4426950408889634
-_LN2_HI = 6.93147180369123816490e-01
-_LN2_LO = 1.90821492927058770002e-10
+# exp: x = (64 m + j) ln2 / 64 + r, |r| <= ln2 / 128 (Cody and Waite: ln2 / 64 in two
+# parts, the first with 35 significant bits, so k ln2_64_hi is exact for |k| < 2^18), then
+# exp(x) = 2^m 2^(j / 64) e^r with 2^(j / 64) from a table as hi + lo and e^r - 1 Taylor's
+# to r^6 (truncation below 2e-20), and 2^m as two powers of two built from bits, so that
+# overflow gives inf and underflow rounds once into the subnormals.
+def _exp_constants() -> tuple[float, float, NDArray[np.float64], NDArray[np.float64]]:
+    """(ln2/64 hi, lo) and the tables 2^(j/64) = hi[j] + lo[j], j = 0..63."""
+    from decimal import Decimal, localcontext
+    from fractions import Fraction
+
+    ln2 = Fraction("0.69314718055994530941723212145817656807550013436025525412068000949")
+    step = ln2 / 64
+    m, e = math.frexp(float(step))
+    hi = math.ldexp(math.floor(math.ldexp(m, 35)), e - 35)
+    lo = float(step - Fraction(hi))
+    t_hi, t_lo = np.empty(64), np.empty(64)
+    with localcontext() as ctx:
+        ctx.prec = 50
+        for k in range(64):
+            v = Decimal(2) ** (Decimal(k) / Decimal(64))
+            t_hi[k] = float(v)
+            t_lo[k] = float(v - Decimal(t_hi[k]))
+    return hi, lo, t_hi, t_lo
+
+
+_LN2_64_HI, _LN2_64_LO, _EXP_T_HI, _EXP_T_LO = _exp_constants()
+_INV_LN2_64 = 64.0 / math.log(2.0)
 _SHIFTER = 6755399441055744.0  # 1.5 * 2^52: x + _SHIFTER rounds x to an integer
-_EXP_Q = tuple(1.0 / math.factorial(n) for n in range(2, 14))
+_EXP_C = tuple(1.0 / math.factorial(n) for n in range(2, 7))  # r^2 .. r^6
 _EXP_LO, _EXP_HI = -746.0, 710.0  # beyond these exp is 0 (below the least subnormal) or inf
 
 
@@ -191,27 +211,19 @@ def exp_(x: float) -> float:
     """exp(x) without branches, within 1 ulp of the C library's (NaN stays NaN)."""
     xc = x if x > _EXP_LO else _EXP_LO
     xc = xc if xc < _EXP_HI else _EXP_HI
-    kd = xc * _LOG2E + _SHIFTER
+    kd = xc * _INV_LN2_64 + _SHIFTER
     k = kd - _SHIFTER
     ki = _f64_bits(kd) - _f64_bits(_SHIFTER)  # k as an integer
-    r = (xc - k * _LN2_HI) - k * _LN2_LO
-    c = _EXP_Q
-    q = c[11]
-    q = q * r + c[10]
-    q = q * r + c[9]
-    q = q * r + c[8]
-    q = q * r + c[7]
-    q = q * r + c[6]
-    q = q * r + c[5]
-    q = q * r + c[4]
-    q = q * r + c[3]
-    q = q * r + c[2]
-    q = q * r + c[1]
-    q = q * r + c[0]
-    y = 1.0 + (r + (r * r) * q)
-    k1 = ki >> 1
-    k2 = ki - k1
-    y = (y * _bits_f64((k1 + 1023) << 52)) * _bits_f64((k2 + 1023) << 52)
+    r = (xc - k * _LN2_64_HI) - k * _LN2_64_LO
+    c = _EXP_C
+    em1 = r + (r * r) * ((((c[4] * r + c[3]) * r + c[2]) * r + c[1]) * r + c[0])  # e^r - 1
+    j = ki & 63
+    t_hi = _EXP_T_HI[j]
+    y = t_hi + (t_hi * em1 + _EXP_T_LO[j])
+    m = ki >> 6
+    m1 = m >> 1
+    m2 = m - m1
+    y = (y * _bits_f64((m1 + 1023) << 52)) * _bits_f64((m2 + 1023) << 52)
     return y if x == x else x
 
 
