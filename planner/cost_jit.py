@@ -117,10 +117,10 @@ _T3P8 = 2.41421356237309504880  # tan(3 pi / 8)
 
 
 @numba.njit(cache=True)
-def _fill_poses(z: Array, X: Array, BT: Array, xq: Array, P: Array) -> None:
-    """X[1:-1] = z (rows of 6), then xq = B @ X (N_q, 6), also as the rows P[0:6]: each
-    entry summed over the control points in order (as a dot product would), vectorised
-    over the poses."""
+def _fill_poses(z: Array, X: Array, BT: Array, P: Array) -> None:
+    """X[1:-1] = z (rows of 6), then the evaluation poses B @ X as the rows P[0:6] (N_q
+    each): each entry summed over the control points in order (as a dot product would),
+    vectorised over the poses."""
     n = X.shape[0]
     nq = BT.shape[1]
     for i in range(1, n - 1):
@@ -135,8 +135,6 @@ def _fill_poses(z: Array, X: Array, BT: Array, xq: Array, P: Array) -> None:
             b = BT[i]
             for k in range(nq):
                 row[k] += b[k] * x
-        for k in range(nq):
-            xq[k, j] = row[k]
 
 
 # --- branch-free exp, sine, cosine and arctangent for the vectorised loops --------------
@@ -314,18 +312,22 @@ def atan2_nn(y: float, x: float) -> float:
 
 
 @numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
-def _quat_rows(P: Array, nq: int) -> None:
-    """P[6:10, :nq] = the unit quaternions [x, y, z, w] of the rotation vectors P[3:6]."""
+def _quat_rows(P: Array, nq: int) -> int:
+    """P[6:10, :nq] = the unit quaternions [x, y, z, w] of the rotation vectors P[3:6];
+    returns how many had a rotation angle beyond 2 SINCOS_MAX_ARG (those rows are wrong)."""
     rx, ry, rz = P[3], P[4], P[5]
     qx, qy, qz, qw = P[6], P[7], P[8], P[9]
+    n_far = 0  # an integer sum: LLVM vectorises it, unlike a floating-point max
     for k in range(nq):
         a = math.sqrt(rx[k] * rx[k] + ry[k] * ry[k] + rz[k] * rz[k])
+        n_far += 1 if a > 2.0 * SINCOS_MAX_ARG else 0
         sin_h, cos_h = sincos_(0.5 * a)
         sk = sin_h / (a if a > 1e-300 else 1e-300)  # sin(a/2)/a loses nothing for small a
         qx[k] = rx[k] * sk
         qy[k] = ry[k] * sk
         qz[k] = rz[k] * sk
         qw[k] = cos_h
+    return n_far
 
 
 @numba.njit(cache=True)
@@ -335,14 +337,7 @@ def _fill_pose_rows(nq: int, P: Array, orient: bool) -> None:
     padding beyond nq keeps the identity quaternion set by :class:`JitCost`."""
     for k in range(nq):
         P[10, k] = 0.0
-    if not orient:
-        return
-    big = 0.0
-    for j in range(3, 6):
-        for k in range(nq):
-            big = max(big, abs(P[j, k]))
-    if big < SINCOS_MAX_ARG:  # |r| <= sqrt(3) big, so |r| / 2 < SINCOS_MAX_ARG
-        _quat_rows(P, nq)
+    if not orient or _quat_rows(P, nq) == 0:
         return
     for k in range(nq):  # absurd rotation vectors: the C library reduces them
         rx, ry, rz = P[3, k], P[4, k], P[5, k]
@@ -473,14 +468,14 @@ def _pair_full(P: Array, C: Array, c: int, prm: Array) -> None:
 
 
 @numba.njit(cache=True)
-def _g1_total(xq: Array, C: Array, prm: Array, scratch: Array) -> float:
+def _g1_total(nq: int, C: Array, prm: Array, scratch: Array) -> float:
     """G1 of (8): the sum over poses of the max over contacts of g1 (9), (10), (20).
 
     Contacts outer, poses inner: per contact branch-free loops over the poses (rows of
     ``scratch``) raise each pose's running max; LLVM vectorises them.
     """
     orient = prm[_P_ORIENT] != 0.0
-    _fill_pose_rows(xq.shape[0], scratch, orient)
+    _fill_pose_rows(nq, scratch, orient)
     for c in range(C.shape[0]):
         if orient and C[c, _C_WO] > 0.0:
             _pair_full(scratch, C, c, prm)
@@ -488,71 +483,76 @@ def _g1_total(xq: Array, C: Array, prm: Array, scratch: Array) -> float:
             _pair_position(scratch, C, c, prm)
     total = 0.0
     best = scratch[10]
-    for k in range(xq.shape[0]):
+    for k in range(nq):
         total += best[k]
     return total
 
 
 @numba.njit(cache=True)
-def _shape_terms(z: Array, X: Array, xq: Array, z_init: Array, prm: Array) -> Array:
-    """(G2, G3, G4) of (22)-(26) from z, the filled control points X and the poses xq."""
+def _shape_terms(
+    z: Array, X: Array, P: Array, nq: int, z_init: Array, prm: Array
+) -> tuple[float, float, float]:
+    """(G2, G3, G4) of (22)-(26) from z, the filled control points X and the pose rows
+    P[0:6, :nq]."""
     wp, wo = prm[_P_WP], prm[_P_WO]
     g2 = 0.0
     for i in range(z.shape[0]):
         d = z[i] - z_init[i]
         g2 += (wp if i % 6 < 3 else wo) * d * d
     g3 = 0.0
-    for k in range(xq.shape[0] - 1):
+    for k in range(nq - 1):
         sp = 0.0
         so = 0.0
         for j in range(3):
-            d = xq[k + 1, j] - xq[k, j]
+            d = P[j, k + 1] - P[j, k]
             sp += d * d
-            d = xq[k + 1, j + 3] - xq[k, j + 3]
+            d = P[j + 3, k + 1] - P[j + 3, k]
             so += d * d
         g3 += wp * sp + wo * so
     m = X.shape[0] - 1
-    dist = np.empty(m)
     mean = 0.0
     for i in range(m):
-        sp = 0.0
-        so = 0.0
-        for j in range(3):
-            d = X[i + 1, j] - X[i, j]
-            sp += d * d
-            d = X[i + 1, j + 3] - X[i, j + 3]
-            so += d * d
-        dist[i] = wp * sp + wo * so
-        mean += dist[i]
+        mean += _segment(X, i, wp, wo)
     mean /= m
     g4 = 0.0
     for i in range(m):
-        g4 += abs(dist[i] - mean)
-    out = np.empty(3)
-    out[0], out[1], out[2] = g2, g3, g4
-    return out
+        g4 += abs(_segment(X, i, wp, wo) - mean)
+    return g2, g3, g4
+
+
+@numba.njit(cache=True)
+def _segment(X: Array, i: int, wp: float, wo: float) -> float:
+    """d_i of (25): the weighted squared distance between control points i and i + 1."""
+    sp = 0.0
+    so = 0.0
+    for j in range(3):
+        d = X[i + 1, j] - X[i, j]
+        sp += d * d
+        d = X[i + 1, j + 3] - X[i, j + 3]
+        so += d * d
+    return wp * sp + wo * so
 
 
 @numba.njit(cache=True)
 def jit_terms(
-    z: Array, X: Array, BT: Array, z_init: Array, C: Array, prm: Array, xq: Array, scratch: Array
-) -> Array:
-    """(G1, G2, G3, G4) at the free variables z; X, xq and scratch are work arrays."""
-    _fill_poses(z, X, BT, xq, scratch)
-    out = np.empty(4)
-    out[0] = _g1_total(xq, C, prm, scratch) if C.shape[0] > 0 else 0.0
-    out[1:] = _shape_terms(z, X, xq, z_init, prm)
-    return out
+    z: Array, X: Array, BT: Array, z_init: Array, C: Array, prm: Array, scratch: Array
+) -> tuple[float, float, float, float]:
+    """(G1, G2, G3, G4) at the free variables z; X and scratch are work arrays."""
+    _fill_poses(z, X, BT, scratch)
+    nq = BT.shape[1]
+    g1 = _g1_total(nq, C, prm, scratch) if C.shape[0] > 0 else 0.0
+    g2, g3, g4 = _shape_terms(z, X, scratch, nq, z_init, prm)
+    return g1, g2, g3, g4
 
 
 @numba.njit(cache=True)
 def jit_cost(
-    z: Array, X: Array, BT: Array, z_init: Array, C: Array, prm: Array, xq: Array, scratch: Array
+    z: Array, X: Array, BT: Array, z_init: Array, C: Array, prm: Array, scratch: Array
 ) -> float:
-    """L(z) of (7) with BT = B^T (N, N_q); X (N, 6), xq (N_q, 6) and scratch (15, N_q
-    rounded up to a multiple of 8, row 9 ones) are work arrays."""
-    g = jit_terms(z, X, BT, z_init, C, prm, xq, scratch)
-    return prm[_P_A1] * g[0] + prm[_P_A2] * g[1] + prm[_P_A3] * g[2] + prm[_P_A4] * g[3]
+    """L(z) of (7) with BT = B^T (N, N_q); X (N, 6) and scratch (15, N_q rounded up to a
+    multiple of 8, row 9 ones) are work arrays."""
+    g1, g2, g3, g4 = jit_terms(z, X, BT, z_init, C, prm, scratch)
+    return prm[_P_A1] * g1 + prm[_P_A2] * g2 + prm[_P_A3] * g3 + prm[_P_A4] * g4
 
 
 # --- Nelder-Mead (planner.optimizer_jit) ------------------------------------------------
@@ -621,10 +621,9 @@ def nelder_mead(
     z_init: Array,
     C: Array,
     prm: Array,
-    xq: Array,
     scratch: Array,
 ) -> tuple[Array, float, int, int, bool]:
-    """SciPy's Nelder-Mead on jit_cost(., X, BT, z_init, C, prm, xq, scratch); returns
+    """SciPy's Nelder-Mead on jit_cost(., X, BT, z_init, C, prm, scratch); returns
     (x, fun, nfev, nit, converged). See :mod:`planner.optimizer_jit`; it lives here so that
     numba's cache, invalidated per defining file, never pairs it with a stale objective."""
     rho, chi, psi, sigma = 1.0, 2.0, 0.5, 0.5
@@ -642,7 +641,7 @@ def nelder_mead(
         if nfev >= maxfev:
             break
         nfev += 1
-        fsim[k] = jit_cost(sim[k], X, BT, z_init, C, prm, xq, scratch)
+        fsim[k] = jit_cost(sim[k], X, BT, z_init, C, prm, scratch)
     _sort_simplex(sim, fsim, order, tmp)
     nit = 1
     converged = False
@@ -658,7 +657,7 @@ def nelder_mead(
         for k in range(n):
             xr[k] = (1 + rho) * xbar[k] - rho * sim[-1, k]
         nfev += 1  # nfev < maxfev here
-        fxr = jit_cost(xr, X, BT, z_init, C, prm, xq, scratch)
+        fxr = jit_cost(xr, X, BT, z_init, C, prm, scratch)
         spent = False
         shrink = False
         if fxr < fsim[0]:
@@ -668,7 +667,7 @@ def nelder_mead(
                 spent = True
             else:
                 nfev += 1
-                fxe = jit_cost(xe, X, BT, z_init, C, prm, xq, scratch)
+                fxe = jit_cost(xe, X, BT, z_init, C, prm, scratch)
                 if fxe < fxr:
                     sim[-1] = xe
                     fsim[-1] = fxe
@@ -685,7 +684,7 @@ def nelder_mead(
                 spent = True
             else:
                 nfev += 1
-                fxc = jit_cost(xc, X, BT, z_init, C, prm, xq, scratch)
+                fxc = jit_cost(xc, X, BT, z_init, C, prm, scratch)
                 if fxc <= fxr:
                     sim[-1] = xc
                     fsim[-1] = fxc
@@ -698,7 +697,7 @@ def nelder_mead(
                 spent = True
             else:
                 nfev += 1
-                fxcc = jit_cost(xc, X, BT, z_init, C, prm, xq, scratch)
+                fxcc = jit_cost(xc, X, BT, z_init, C, prm, scratch)
                 if fxcc < fsim[-1]:
                     sim[-1] = xc
                     fsim[-1] = fxcc
@@ -712,7 +711,7 @@ def nelder_mead(
                     spent = True
                     break
                 nfev += 1
-                fsim[j] = jit_cost(sim[j], X, BT, z_init, C, prm, xq, scratch)
+                fsim[j] = jit_cost(sim[j], X, BT, z_init, C, prm, scratch)
         if not spent:
             nit += 1
         _sort_simplex(sim, fsim, order, tmp)
@@ -759,13 +758,12 @@ class JitCost:
         prm[[_P_WP, _P_WO]] = p.w_p, p.w_o
         prm[_P_ORIENT] = float(np.any(self.C[:, _C_WO] > 0.0))
         self.prm = prm
-        self.xq = np.empty((p.n_q, 6))
         # pose rows for the pair loops (see _g1_total), padded to a multiple of 8 (whole
         # vectors, no tail); the padding holds the identity quaternion, a valid pose.
         self.scratch = np.zeros((_S_ROWS, -(-p.n_q // 8) * 8))
         self.scratch[9] = 1.0
         self.BT = np.ascontiguousarray(self.B.T)
-        self.args = (self.X, self.BT, self.z_init, self.C, self.prm, self.xq, self.scratch)
+        self.args = (self.X, self.BT, self.z_init, self.C, self.prm, self.scratch)
 
     @staticmethod
     def _contact_array(contacts: list[Contact], p: MethodParams) -> Array:
