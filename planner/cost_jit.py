@@ -81,9 +81,9 @@ _P_ORIENT = 15  # 1.0 when any contact has an orientation term
 _P_LEN = 16
 
 # Rows of the work array ``scratch`` (_S_ROWS, N_q padded): 0-2 positions, 3-5 rotation
-# vectors, 6-9 quaternions [x, y, z, w], 10 the running max over contacts, 11-14 the
+# vectors, 6-9 quaternions [x, y, z, w], 10 the running max over contacts, 11-15 the
 # values carried between the loops of _pair_full.
-_S_ROWS = 15
+_S_ROWS = 16
 
 jit_target.configure()  # before anything here is compiled or loaded from the cache
 
@@ -302,6 +302,45 @@ def atan_ratio(y: float, x: float) -> tuple[float, float, float]:
     return base + more, num * (qq + u * pp), den * qq
 
 
+_T3P8_SQ = _T3P8 * _T3P8
+_MID_SQ = 0.66 * 0.66
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH, inline="always")
+def acos_ratio(c: float) -> tuple[float, float, float]:
+    """acos(c) / 2 = atan2(sqrt(1 - c), sqrt(1 + c)) for c in [-1, 1] as (base, num, den),
+    the half angle base + num / den (rad), like :func:`atan_ratio` but with one square root,
+    s = sqrt((1 - c)(1 + c)): with y = sqrt(1 - c), x = sqrt(1 + c) each reduction's
+    num / den is s / (1 + c), -2c / (2 + 2s) or -s / (1 - c), and its num^2, den^2 are
+    polynomials in c and s."""
+    a = 1.0 - c  # y^2
+    b = 1.0 + c  # x^2
+    s = math.sqrt(a * b)  # x y
+    big = a > _T3P8_SQ * b
+    mid = a > _MID_SQ * b
+    nd = -s if big else (-2.0 * c if mid else s)  # num * den
+    u = b if big else (2.0 - 2.0 * s if mid else a)  # num^2
+    v = a if big else (2.0 + 2.0 * s if mid else b)  # den^2
+    base = 0.5 * math.pi if big else (0.25 * math.pi if mid else 0.0)
+    more = _MOREBITS if big else (0.5 * _MOREBITS if mid else 0.0)
+    v2 = v * v
+    v3 = v2 * v
+    v4 = v2 * v2
+    p, q = _ATAN_P, _ATAN_Q
+    pp = (((p[0] * u + p[1] * v) * u + p[2] * v2) * u + p[3] * v3) * u + p[4] * v4
+    qq = (((u + q[0] * v) * u + q[1] * v2) * u + q[2] * v3) * u + q[3] * v4
+    qq = qq * u + q[4] * (v4 * v)
+    return base + more, nd * (qq + u * pp), v * qq
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
+def acos_nn(c: float) -> float:
+    """arccos(c) for c in [-1, 1] (rad) from :func:`acos_ratio`, within 4 ulp of the C
+    library's."""
+    base, num, den = acos_ratio(c)
+    return 2.0 * (base + num / den)
+
+
 @numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
 def atan2_nn(y: float, x: float) -> float:
     """atan2(y, x) for y, x >= 0 (rad) from :func:`atan_ratio`, within 2 ulp of the C
@@ -409,9 +448,10 @@ _SIG_CLIP = 230.0
 @numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
 def _pair_full(P: Array, C: Array, c: int, prm: Array) -> None:
     """P[10] = max(P[10], g1) over the poses for contact c with a moment: g1 = w1^p g1^p +
-    w1^o h^p (h^v + h^psi) of (10), (20). Three loops (rows P[11:15] carry the values
+    w1^o h^p (h^v + h^psi) of (10), (20). Three loops (rows P[11:16] carry the values
     between them) rather than one: each is short enough for the processor to overlap
-    several poses' long dependency chains."""
+    several poses' long dependency chains. The bump's 1 / (1 - t^2) and the two
+    arctangents share one division, the three sigmoids another."""
     beta, gamma, sigma = prm[_P_BETA], prm[_P_GAMMA], prm[_P_SIGMA]
     a_p, b_p = prm[_P_AP], prm[_P_BP]
     a_v, b_v, a_psi, b_psi = prm[_P_AV], prm[_P_BV], prm[_P_APSI], prm[_P_BPSI]
@@ -428,24 +468,34 @@ def _pair_full(P: Array, C: Array, c: int, prm: Array) -> None:
     hb = 0.5 * beta
     px, py, pz, best = P[0], P[1], P[2], P[10]
     qxa, qya, qza, qwa = P[6], P[7], P[8], P[9]
-    gpa, epa, hpa, tha = P[11], P[12], P[13], P[14]
+    one_m_t2, arg_a, e_p, half_psi, theta = P[11], P[12], P[13], P[14], P[15]
     n = best.shape[0]
-    for k in range(n):  # position term, and e^x of h^p = 1 / (1 + e^x)
-        gp, d2 = _bump(
-            px[k] - cx, py[k] - cy, pz[k] - cz, fx, fy, fz, hb, inv_g, half, inv_s2, lnwp, has_f
-        )
-        gpa[k] = gp
+    for k in range(n):  # the bump's pieces, and e^x of h^p = 1 / (1 + e^x)
+        dx = px[k] - cx
+        dy = py[k] - cy
+        dz = pz[k] - cz
+        d2 = dx * dx + dy * dy + dz * dz
+        s = dx * fx + dy * fy + dz * fz
+        t = abs((s + hb) * inv_g) - half
+        t = t if t > 0.0 else 0.0
+        t2 = t * t
+        t2c = t2 if t2 < _T2_CLIP else _T2_CLIP
+        rho2 = d2 - s * s
+        rho2 = rho2 if rho2 > 0.0 else 0.0
+        one_m_t2[k] = 1.0 - t2c
+        # rho^2 / sigma^2, or inf where the bump is 0 (the exponent becomes -inf: floor)
+        arg_a[k] = rho2 * inv_s2 if (has_f and t2 < _T2_CLIP) else math.inf
         xp = a_p * (math.sqrt(d2) - b_p)
-        epa[k] = exp_(xp if xp < _SIG_CLIP else _SIG_CLIP)
-    for k in range(n):  # psi / 2 and theta of q^q (x) conj(q^c), [x, y, z, w]
+        e_p[k] = exp_(xp if xp < _SIG_CLIP else _SIG_CLIP)
+    for k in range(n):  # the bump's exponent, psi / 2 and theta of q^q (x) conj(q^c)
         qx, qy, qz, qw = qxa[k], qya[k], qza[k], qwa[k]
         vx = qw * bx + bw * qx + qy * bz - qz * by
         vy = qw * by + bw * qy + qz * bx - qx * bz
         vz = qw * bz + bw * qz + qx * by - qy * bx
         w = qw * bw - qx * bx - qy * by - qz * bz
         sv = math.sqrt(vx * vx + vy * vy + vz * vz)
-        # cos theta between the axis sign(w) vec / |vec| and v^c, theta = acos as the
-        # kernel's: 2 atan2(sqrt(1 - c), sqrt(1 + c)); both arctangents share a division.
+        # cos theta between the axis sign(w) vec / |vec| and v^c, rounded as the kernel's
+        # (theta = acos is steep near 0 and pi: the same c keeps the same theta there)
         dot = vx * vcx + vy * vcy + vz * vcz
         cos_t = dot / math.copysign(sv + 1e-300, w)
         cos_t = cos_t if cos_t > -1.0 else -1.0
@@ -453,16 +503,22 @@ def _pair_full(P: Array, C: Array, c: int, prm: Array) -> None:
         # no axis (psi / 2 below the kernel's bound, sv = sin(psi / 2)): theta = acos(-1) = pi
         cos_t = -1.0 if sv < _SIN_HALF_AXIS_EPS else cos_t
         base_h, num_h, den_h = atan_ratio(sv, abs(w))
-        base_t, num_t, den_t = atan_ratio(math.sqrt(1.0 - cos_t), math.sqrt(1.0 + cos_t))
-        inv = 1.0 / (den_h * den_t)
-        hpa[k] = base_h + num_h * den_t * inv
-        tha[k] = 2.0 * (base_t + num_t * den_h * inv)
+        base_t, num_t, den_t = acos_ratio(cos_t)
+        a = one_m_t2[k]
+        dd = den_h * den_t
+        inv = 1.0 / (a * dd)
+        arg_a[k] = (lnwp - dd * inv) - arg_a[k]  # 1 + ln w1^p - 1/(1 - t^2) - rho^2/sigma^2
+        half_psi[k] = base_h + num_h * (den_t * a) * inv
+        theta[k] = 2.0 * (base_t + num_t * (den_h * a) * inv)
     for k in range(n):  # g1 = w1^p g1^p + w1^o (h^v + h^psi) / (1 + e^x), one division
-        xv = -a_v * (tha[k] - b_v)
-        xs = a_psi * (2.0 * hpa[k] - b_psi)
+        arg = arg_a[k]
+        e = exp_(arg)
+        gp = e if arg > _EXP_FLOOR else _FLOOR_VALUE
+        xv = -a_v * (theta[k] - b_v)
+        xs = a_psi * (2.0 * half_psi[k] - b_psi)
         ev = exp_(xv if xv < _SIG_CLIP else _SIG_CLIP)
         es = exp_(xs if xs < _SIG_CLIP else _SIG_CLIP)
-        g = gpa[k] + w_o * (2.0 + ev + es) / ((1.0 + epa[k]) * (1.0 + ev) * (1.0 + es))
+        g = gp + w_o * (2.0 + ev + es) / ((1.0 + e_p[k]) * (1.0 + ev) * (1.0 + es))
         b = best[k]
         best[k] = g if g > b else b
 
@@ -549,7 +605,7 @@ def jit_terms(
 def jit_cost(
     z: Array, X: Array, BT: Array, z_init: Array, C: Array, prm: Array, scratch: Array
 ) -> float:
-    """L(z) of (7) with BT = B^T (N, N_q); X (N, 6) and scratch (15, N_q rounded up to a
+    """L(z) of (7) with BT = B^T (N, N_q); X (N, 6) and scratch (16, N_q rounded up to a
     multiple of 8, row 9 ones) are work arrays."""
     g1, g2, g3, g4 = jit_terms(z, X, BT, z_init, C, prm, scratch)
     return prm[_P_A1] * g1 + prm[_P_A2] * g2 + prm[_P_A3] * g3 + prm[_P_A4] * g4
@@ -565,12 +621,11 @@ def _less(a: float, b: float) -> bool:
 
 
 @numba.njit(cache=True)
-def _sort_simplex(sim: Array, fsim: Array, order: NDArray[np.int64], tmp: Array) -> None:
-    """Sort the vertices by value, in place; stable (insertion sort of the indices)."""
-    m = fsim.shape[0]
-    for i in range(m):
-        order[i] = i
-    for i in range(1, m):
+def _sort_order(order: NDArray[np.int64], fsim: Array) -> None:
+    """Sort the vertex order by value, in place; stable (insertion sort, a few compares
+    when one vertex moved, as after every step but a shrink). The vertices themselves
+    stay where they are: vertex i in sorted order is sim[order[i]]."""
+    for i in range(1, order.shape[0]):
         o = order[i]
         v = fsim[o]
         j = i
@@ -578,36 +633,27 @@ def _sort_simplex(sim: Array, fsim: Array, order: NDArray[np.int64], tmp: Array)
             order[j] = order[j - 1]
             j -= 1
         order[j] = o
-    n = sim.shape[1]
-    for i in range(m):
-        tmp[i, n] = fsim[order[i]]
-        for k in range(n):
-            tmp[i, k] = sim[order[i], k]
-    for i in range(m):
-        fsim[i] = tmp[i, n]
-        for k in range(n):
-            sim[i, k] = tmp[i, k]
 
 
 @numba.njit(cache=True)
-def _converged(sim: Array, fsim: Array, fatol: float, xatol: float) -> bool:
-    """SciPy's test: max|sim[1:] - sim[0]| <= xatol and max|f[0] - f[1:]| <= fatol (a NaN
-    in either maximum fails it, as with np.max)."""
+def _converged(
+    sim: Array, fsim: Array, order: NDArray[np.int64], fatol: float, xatol: float
+) -> bool:
+    """SciPy's test max|sim[1:] - sim[0]| <= xatol and max|f[0] - f[1:]| <= fatol in
+    sorted order, as "every difference is within its tolerance" (a NaN fails it, as it
+    fails np.max's): it stops at the first that is not, mostly after a few compares."""
     m, n = sim.shape
-    dx = 0.0
+    f0 = fsim[order[0]]
     for i in range(1, m):
+        if not abs(f0 - fsim[order[i]]) <= fatol:
+            return False
+    best = sim[order[0]]
+    for i in range(1, m):
+        row = sim[order[i]]
         for k in range(n):
-            d = abs(sim[i, k] - sim[0, k])
-            if not d <= dx:  # also takes a NaN
-                dx = d
-    if not dx <= xatol:
-        return False
-    df = 0.0
-    for i in range(1, m):
-        d = abs(fsim[0] - fsim[i])
-        if not d <= df:
-            df = d
-    return df <= fatol
+            if not abs(row[k] - best[k]) <= xatol:
+                return False
+    return True
 
 
 @numba.njit(cache=True)
@@ -625,13 +671,16 @@ def nelder_mead(
 ) -> tuple[Array, float, int, int, bool]:
     """SciPy's Nelder-Mead on jit_cost(., X, BT, z_init, C, prm, scratch); returns
     (x, fun, nfev, nit, converged). See :mod:`planner.optimizer_jit`; it lives here so that
-    numba's cache, invalidated per defining file, never pairs it with a stale objective."""
+    numba's cache, invalidated per defining file, never pairs it with a stale objective.
+
+    The simplex is kept sorted through an index (``order``) rather than by moving its rows;
+    every trial point is computed from the rows in sorted order with SciPy's arithmetic.
+    """
     rho, chi, psi, sigma = 1.0, 2.0, 0.5, 0.5
     sim = simplex.copy()
     m, n = sim.shape
     fsim = np.full(m, np.inf)
-    order = np.empty(m, dtype=np.int64)
-    tmp = np.empty((m, n + 1))
+    order = np.arange(m)
     xbar = np.empty(n)
     xr = np.empty(n)
     xe = np.empty(n)
@@ -642,86 +691,97 @@ def nelder_mead(
             break
         nfev += 1
         fsim[k] = jit_cost(sim[k], X, BT, z_init, C, prm, scratch)
-    _sort_simplex(sim, fsim, order, tmp)
+    _sort_order(order, fsim)
     nit = 1
     converged = False
     while nfev < maxfev:
-        if _converged(sim, fsim, fatol, xatol):
+        if _converged(sim, fsim, order, fatol, xatol):
             converged = True
             break
+        xbar[:] = 0.0
+        for i in range(n):  # np.add.reduce(sim[:-1], 0): rows in sorted order
+            row = sim[order[i]]
+            for k in range(n):
+                xbar[k] += row[k]
         for k in range(n):
-            acc = 0.0
-            for i in range(n):  # np.add.reduce(sim[:-1], 0): rows in order
-                acc += sim[i, k]
-            xbar[k] = acc / n
+            xbar[k] /= n
+        worst = sim[order[m - 1]]
+        f_worst = fsim[order[m - 1]]
+        f_best = fsim[order[0]]
+        f_second = fsim[order[m - 2]]
         for k in range(n):
-            xr[k] = (1 + rho) * xbar[k] - rho * sim[-1, k]
+            xr[k] = (1 + rho) * xbar[k] - rho * worst[k]
         nfev += 1  # nfev < maxfev here
         fxr = jit_cost(xr, X, BT, z_init, C, prm, scratch)
         spent = False
         shrink = False
-        if fxr < fsim[0]:
+        new_f = f_worst
+        if fxr < f_best:
             for k in range(n):
-                xe[k] = (1 + rho * chi) * xbar[k] - rho * chi * sim[-1, k]
+                xe[k] = (1 + rho * chi) * xbar[k] - rho * chi * worst[k]
             if nfev >= maxfev:
                 spent = True
             else:
                 nfev += 1
                 fxe = jit_cost(xe, X, BT, z_init, C, prm, scratch)
                 if fxe < fxr:
-                    sim[-1] = xe
-                    fsim[-1] = fxe
+                    worst[:] = xe
+                    new_f = fxe
                 else:
-                    sim[-1] = xr
-                    fsim[-1] = fxr
-        elif fxr < fsim[-2]:
-            sim[-1] = xr
-            fsim[-1] = fxr
-        elif fxr < fsim[-1]:
+                    worst[:] = xr
+                    new_f = fxr
+        elif fxr < f_second:
+            worst[:] = xr
+            new_f = fxr
+        elif fxr < f_worst:
             for k in range(n):
-                xc[k] = (1 + psi * rho) * xbar[k] - psi * rho * sim[-1, k]
+                xc[k] = (1 + psi * rho) * xbar[k] - psi * rho * worst[k]
             if nfev >= maxfev:
                 spent = True
             else:
                 nfev += 1
                 fxc = jit_cost(xc, X, BT, z_init, C, prm, scratch)
                 if fxc <= fxr:
-                    sim[-1] = xc
-                    fsim[-1] = fxc
+                    worst[:] = xc
+                    new_f = fxc
                 else:
                     shrink = True
         else:
             for k in range(n):
-                xc[k] = (1 - psi) * xbar[k] + psi * sim[-1, k]
+                xc[k] = (1 - psi) * xbar[k] + psi * worst[k]
             if nfev >= maxfev:
                 spent = True
             else:
                 nfev += 1
                 fxcc = jit_cost(xc, X, BT, z_init, C, prm, scratch)
-                if fxcc < fsim[-1]:
-                    sim[-1] = xc
-                    fsim[-1] = fxcc
+                if fxcc < f_worst:
+                    worst[:] = xc
+                    new_f = fxcc
                 else:
                     shrink = True
+        fsim[order[m - 1]] = new_f
         if shrink:
+            best = sim[order[0]]
             for j in range(1, m):
+                row = sim[order[j]]
                 for k in range(n):
-                    sim[j, k] = sim[0, k] + sigma * (sim[j, k] - sim[0, k])
+                    row[k] = best[k] + sigma * (row[k] - best[k])
                 if nfev >= maxfev:
                     spent = True
                     break
                 nfev += 1
-                fsim[j] = jit_cost(sim[j], X, BT, z_init, C, prm, scratch)
+                fsim[order[j]] = jit_cost(row, X, BT, z_init, C, prm, scratch)
         if not spent:
             nit += 1
-        _sort_simplex(sim, fsim, order, tmp)
-    fun = fsim[0]  # np.min(fsim): NaN if any is NaN
+        _sort_order(order, fsim)
+    fun = fsim[order[0]]  # np.min(fsim): NaN if any is NaN
     for i in range(1, m):
-        if fsim[i] != fsim[i]:
-            fun = fsim[i]
+        fi = fsim[order[i]]
+        if fi != fi:
+            fun = fi
             break
-        fun = min(fun, fsim[i])
-    return sim[0].copy(), fun, nfev, nit, converged
+        fun = min(fun, fi)
+    return sim[order[0]].copy(), fun, nfev, nit, converged
 
 
 class JitCost:

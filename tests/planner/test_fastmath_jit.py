@@ -8,7 +8,7 @@ import math
 import numba
 import numpy as np
 
-from planner.cost_jit import SINCOS_MAX_ARG, atan2_nn, exp_, sincos_
+from planner.cost_jit import SINCOS_MAX_ARG, acos_nn, atan2_nn, exp_, sincos_
 
 
 @numba.njit
@@ -103,3 +103,30 @@ def test_branch_free_sincos_is_within_2_ulp_of_numpy_up_to_its_range() -> None:
         assert np.all(err <= np.maximum(2.0 * np.spacing(np.abs(ref)), 2e-16))
     assert sincos_(0.0) == (0.0, 1.0)
     assert sincos_(-0.0)[1] == 1.0
+
+
+@numba.njit
+def _acos_all(c: np.ndarray) -> np.ndarray:
+    out = np.empty_like(c)
+    for i in range(c.shape[0]):
+        out[i] = acos_nn(c[i])
+    return out
+
+
+def test_one_root_arccos_is_within_4_ulp_of_numpy() -> None:
+    """acos from one square root over [-1, 1], dense next to +-1 (theta near 0 and pi) and
+    at the reduction switches, with the ends exact."""
+    rng = np.random.default_rng(4)
+    c = np.concatenate(
+        [
+            rng.uniform(-1.0, 1.0, 200_000),
+            1.0 - 10 ** rng.uniform(-16, -1, 20_000),
+            -1.0 + 10 ** rng.uniform(-16, -1, 20_000),
+            np.cos(3 * np.pi / 4) + rng.normal(0.0, 1e-9, 1000),  # theta / 2 = 3 pi / 8
+            np.cos(2 * np.arctan(0.66)) + rng.normal(0.0, 1e-9, 1000),  # tan(theta / 2) = 0.66
+        ]
+    )
+    got, ref = _acos_all(c), np.arccos(c)
+    nz = ref > 0
+    assert np.max(np.abs(got[nz] - ref[nz]) / ref[nz]) <= 4 * 2.3e-16
+    assert acos_nn(1.0) == 0.0 and acos_nn(-1.0) == math.pi and acos_nn(0.0) == math.pi / 2
