@@ -116,3 +116,20 @@ def test_compiled_cost_packs_like_the_kernel_and_rejects_bad_shapes() -> None:
         jit(z[:-1])
     with pytest.raises(PlannerError):
         build_jit_cost(X_init[:2], contacts, params)
+
+
+def test_compiled_cost_equals_kernel_for_rotation_vectors_beyond_the_fast_sine() -> None:
+    """Rotation vectors past the fast sine's exact range (|r| / 2 > SINCOS_MAX_ARG; at 1e17
+    rad its reduction is wrong even with FMA) go to the C library's sine and cosine: the
+    compiled G1 still equals the kernel's to 1e-12."""
+    rng = np.random.default_rng(8)
+    for _ in range(5):
+        X_init, contacts, params = _random_problem(rng)
+        params = preset("yarn_cone_removal")  # orientation terms on
+        X = X_init.copy()
+        X[1, 3:] = [1e17, -1.0, 0.3]
+        kernel, jit = build_cost(X_init, contacts, params), build_jit_cost(X_init, contacts, params)
+        # G1 alone: G2 of a 1e17 rad rotation vector would hide it
+        a, b = kernel.terms(kernel.pack(X))[0], jit.terms(jit.pack(X))[0]
+        assert np.isfinite(b) and a > 0.0
+        assert b == pytest.approx(a, rel=1e-12)
