@@ -7,7 +7,8 @@ evaluates :func:`planner.cost_jit.jit_cost` directly, with no Python call per ev
 * coefficients rho = 1, chi = 2, psi = 0.5, sigma = 0.5, and SciPy's arithmetic for each
   trial point (``(1 + rho) xbar - rho x_n`` and so on, ``xbar`` the row sum of the n best
   vertices in order, divided by n);
-* the simplex sorted by value after the initial evaluations and after every iteration;
+* the simplex sorted by value after the initial evaluations and after every iteration (an
+  index array, the vertices staying in place);
 * the stopping test ``max|sim[1:] - sim[0]| <= xatol and max|f[0] - f[1:]| <= fatol``
   before each iteration, and the budget counted as SciPy's wrapper does: an evaluation
   that would be the (maxfev + 1)-th is not made, the rest of that iteration is dropped (a
