@@ -15,6 +15,7 @@ keys compiled code by the CPU features, so code cached under other settings is n
 from __future__ import annotations
 
 import os
+from typing import Any
 
 import numba
 from llvmlite import binding as llvm
@@ -22,6 +23,7 @@ from llvmlite import binding as llvm
 __all__ = ["configure", "wide_vectors"]
 
 _ENV = "TOUCHPATH_JIT_VECTOR_BITS"
+_config: Any = numba.config  # its attributes are made at run time, out of mypy's sight
 
 
 def configure() -> bool:
@@ -30,18 +32,18 @@ def configure() -> bool:
     Returns whether wide vectors are now in force. Must run before numba compiles or loads
     any function of this process; later calls change nothing.
     """
-    if numba.config.CPU_FEATURES is not None or os.environ.get("NUMBA_CPU_FEATURES"):
+    if _config.CPU_FEATURES is not None or os.environ.get("NUMBA_CPU_FEATURES"):
         return wide_vectors()
     if os.environ.get(_ENV, "512").strip() == "256":
         return False
     features = llvm.get_host_cpu_features()
     if not features.get("avx512f", False):
         return False
-    numba.config.CPU_FEATURES = features.flatten() + ",-prefer-256-bit"
+    _config.CPU_FEATURES = features.flatten() + ",-prefer-256-bit"
     return True
 
 
 def wide_vectors() -> bool:
     """Whether numba's CPU features in force ask for 512-bit vectors."""
-    feats = numba.config.CPU_FEATURES or os.environ.get("NUMBA_CPU_FEATURES") or ""
+    feats = _config.CPU_FEATURES or os.environ.get("NUMBA_CPU_FEATURES") or ""
     return "-prefer-256-bit" in feats and "+avx512f" in feats
