@@ -277,6 +277,19 @@ def sincos_(x: float) -> tuple[float, float]:
 
 
 @numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH, inline="always")
+def _atan_pq(u: float, v: float) -> tuple[float, float]:
+    """Cephes' arctangent polynomials made homogeneous: (P, Q) = (v^4 p(u / v), v^5 q(u / v))
+    for u = num^2, v = den^2, so that z p(z) / q(z) = u P / Q at z = u / v, no division."""
+    v2 = v * v
+    v3 = v2 * v
+    v4 = v2 * v2
+    p, q = _ATAN_P, _ATAN_Q
+    pp = (((p[0] * u + p[1] * v) * u + p[2] * v2) * u + p[3] * v3) * u + p[4] * v4
+    qq = (((u + q[0] * v) * u + q[1] * v2) * u + q[2] * v3) * u + q[3] * v4
+    return pp, qq * u + q[4] * (v4 * v)
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH, inline="always")
 def atan_ratio(y: float, x: float) -> tuple[float, float, float]:
     """atan2(y, x) for y, x >= 0, not both 0, as (base, num, den) with the angle
     base + num / den (rad): Cephes' reduction and rational arctan with the polynomials
@@ -288,17 +301,9 @@ def atan_ratio(y: float, x: float) -> tuple[float, float, float]:
     den = y if big else (y + x if mid else x)
     base = 0.5 * math.pi if big else (0.25 * math.pi if mid else 0.0)
     more = _MOREBITS if big else (0.5 * _MOREBITS if mid else 0.0)
-    # t = num / den, z = t^2: t (1 + z p(z) / q(z)) = num (Q + u P) / (den Q) with u = num^2,
-    # v = den^2, P = v^4 p(u / v), Q = v^5 q(u / v).
+    # t = num / den, z = t^2: t (1 + z p(z) / q(z)) = num (Q + u P) / (den Q)
     u = num * num
-    v = den * den
-    v2 = v * v
-    v3 = v2 * v
-    v4 = v2 * v2
-    p, q = _ATAN_P, _ATAN_Q
-    pp = (((p[0] * u + p[1] * v) * u + p[2] * v2) * u + p[3] * v3) * u + p[4] * v4
-    qq = (((u + q[0] * v) * u + q[1] * v2) * u + q[2] * v3) * u + q[3] * v4
-    qq = qq * u + q[4] * (v4 * v)
+    pp, qq = _atan_pq(u, den * den)
     return base + more, num * (qq + u * pp), den * qq
 
 
@@ -323,13 +328,7 @@ def acos_ratio(c: float) -> tuple[float, float, float]:
     v = a if big else (2.0 + 2.0 * s if mid else b)  # den^2
     base = 0.5 * math.pi if big else (0.25 * math.pi if mid else 0.0)
     more = _MOREBITS if big else (0.5 * _MOREBITS if mid else 0.0)
-    v2 = v * v
-    v3 = v2 * v
-    v4 = v2 * v2
-    p, q = _ATAN_P, _ATAN_Q
-    pp = (((p[0] * u + p[1] * v) * u + p[2] * v2) * u + p[3] * v3) * u + p[4] * v4
-    qq = (((u + q[0] * v) * u + q[1] * v2) * u + q[2] * v3) * u + q[3] * v4
-    qq = qq * u + q[4] * (v4 * v)
+    pp, qq = _atan_pq(u, v)
     return base + more, nd * (qq + u * pp), v * qq
 
 
