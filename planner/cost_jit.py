@@ -388,6 +388,31 @@ def _fill_pose_rows(nq: int, P: Array, orient: bool) -> None:
 
 
 @numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH, inline="always")
+def _bump_geometry(
+    dx: float,
+    dy: float,
+    dz: float,
+    fx: float,
+    fy: float,
+    fz: float,
+    hb: float,
+    inv_g: float,
+    half: float,
+) -> tuple[float, float, float, float]:
+    """(|d|^2, t^2, t^2 clipped at 0.999, rho^2) of the plateau bump of (10) for the offset
+    d = p^q - p^c (m): t the distance outside [-beta_p, 0] along f_hat in units of gamma_p,
+    rho the distance across f_hat."""
+    d2 = dx * dx + dy * dy + dz * dz
+    s = dx * fx + dy * fy + dz * fz
+    t = abs((s + hb) * inv_g) - half
+    t = t if t > 0.0 else 0.0
+    t2 = t * t
+    t2c = t2 if t2 < _T2_CLIP else _T2_CLIP
+    rho2 = d2 - s * s
+    return d2, t2, t2c, (rho2 if rho2 > 0.0 else 0.0)
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH, inline="always")
 def _bump(
     dx: float,
     dy: float,
@@ -404,14 +429,7 @@ def _bump(
 ) -> tuple[float, float]:
     """(w1^p g1^p of (10), |d|^2) for the offset d = p^q - p^c: the plateau bump along
     f_hat times the Gaussian across it, exp(-700) where the bump is 0 (the kernel's floor)."""
-    d2 = dx * dx + dy * dy + dz * dz
-    s = dx * fx + dy * fy + dz * fz
-    t = abs((s + hb) * inv_g) - half
-    t = t if t > 0.0 else 0.0
-    t2 = t * t
-    t2c = t2 if t2 < _T2_CLIP else _T2_CLIP
-    rho2 = d2 - s * s
-    rho2 = rho2 if rho2 > 0.0 else 0.0
+    d2, t2, t2c, rho2 = _bump_geometry(dx, dy, dz, fx, fy, fz, hb, inv_g, half)
     arg = lnwp - 1.0 / (1.0 - t2c) - rho2 * inv_s2
     e = exp_(arg)
     return (e if (has_f and t2 < _T2_CLIP and arg > _EXP_FLOOR) else _FLOOR_VALUE), d2
@@ -472,17 +490,9 @@ def _pair_full(P: Array, C: Array, c: int, prm: Array) -> None:
     one_m_t2, arg_a, x_p, half_psi, theta = P[11], P[12], P[13], P[14], P[15]
     n = best.shape[0]
     for k in range(n):  # the bump's pieces, and x of h^p = 1 / (1 + e^x)
-        dx = px[k] - cx
-        dy = py[k] - cy
-        dz = pz[k] - cz
-        d2 = dx * dx + dy * dy + dz * dz
-        s = dx * fx + dy * fy + dz * fz
-        t = abs((s + hb) * inv_g) - half
-        t = t if t > 0.0 else 0.0
-        t2 = t * t
-        t2c = t2 if t2 < _T2_CLIP else _T2_CLIP
-        rho2 = d2 - s * s
-        rho2 = rho2 if rho2 > 0.0 else 0.0
+        d2, t2, t2c, rho2 = _bump_geometry(
+            px[k] - cx, py[k] - cy, pz[k] - cz, fx, fy, fz, hb, inv_g, half
+        )
         one_m_t2[k] = 1.0 - t2c
         # rho^2 / sigma^2, or inf where the bump is 0 (the exponent becomes -inf: floor)
         arg_a[k] = rho2 * inv_s2 if (has_f and t2 < _T2_CLIP) else math.inf
