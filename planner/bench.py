@@ -18,7 +18,9 @@ numba compiles the compiled functions on their first call, or loads them from it
 (``__pycache__``) when an earlier process compiled them. Before any timing, one warm-up
 optimisation per case is run and not timed, so the timings exclude compilation; the first
 warm-up's wall seconds are reported as ``jit_first_call_seconds`` (compilation or cache
-load, plus one optimisation) with ``jit_compiled`` (False when it came from the cache).
+load, plus one optimisation) with ``jit_compiled`` (False when it came from the cache), and
+whether the compiled code was built for 512-bit vectors as ``wide_vectors`` (where the CPU
+has AVX-512, see :mod:`planner.jit_target`).
 
 Prints a table, or with ``--json`` the document
 ``{"cases": [{"name", "n_ctrl", "n_contacts", "nfev", "cost", "seconds", "cpu_seconds",
@@ -44,6 +46,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
+from planner import jit_target
 from planner.contact import contacts_from_json
 from planner.cost import reference_cost
 from planner.cost_jit import build_jit_cost
@@ -194,6 +197,7 @@ def run(args: argparse.Namespace) -> int:
         "median_lean_cpu_seconds": median("lean_cpu_seconds"),
         "jit_first_call_seconds": first_call,
         "jit_compiled": stats_after["compiled"] > stats_before["compiled"],
+        "wide_vectors": jit_target.wide_vectors(),
         "target_median_seconds": TARGET_MEDIAN_SECONDS,
         "target_speedup": TARGET_SPEEDUP,
     }
@@ -208,10 +212,9 @@ def run(args: argparse.Namespace) -> int:
             f"{r['seconds']:>9.4f}{r['cpu_seconds']:>9.4f}{r['scipy_seconds']:>9.4f}"
             f"{r['reference_seconds']:>9.3f}{r['speedup']:>9.1f}{r['us_per_evaluation']:>9.1f}"
         )
-    print(
-        f"first compiled call {first_call:.2f} s "
-        f"({'compiled' if doc['jit_compiled'] else 'loaded from the numba cache'}; not timed above)"
-    )
+    origin = "compiled" if doc["jit_compiled"] else "loaded from the numba cache"
+    width = "512-bit vectors" if doc["wide_vectors"] else "the CPU's default vector width"
+    print(f"first compiled call {first_call:.2f} s ({origin}; not timed above), {width}")
     print(
         f"median CPU seconds per optimisation {doc['median_cpu_seconds']:.4f} "
         f"(SciPy Nelder-Mead on the NumPy kernel {doc['median_scipy_cpu_seconds']:.4f})"

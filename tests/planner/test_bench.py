@@ -63,4 +63,5 @@ def test_bench_times_the_compiled_default_and_reports_compilation_apart(
     for key in ("scipy_seconds", "scipy_cpu_seconds", "lean_seconds", "reference_cpu_seconds"):
         assert row[key] > 0
     assert doc["jit_first_call_seconds"] > 0 and isinstance(doc["jit_compiled"], bool)
+    assert isinstance(doc["wide_vectors"], bool)
     assert doc["median_cpu_seconds"] == row["cpu_seconds"]
