@@ -42,10 +42,14 @@ from numpy.typing import NDArray
 
 from planner import jit_target
 from planner.contact import Contact
-from planner.cost_kernel import AXIS_UNDEFINED_BELOW_RAD, WRENCH_EPS, rotvec_to_quat
+from planner.cost_kernel import (
+    AXIS_UNDEFINED_BELOW_RAD,
+    WRENCH_EPS,
+    PathCoordinates,
+    rotvec_to_quat,
+)
 from planner.errors import PlannerError
 from planner.params import MethodParams
-from planner.spline import basis
 
 Array = NDArray[np.float64]
 
@@ -796,27 +800,14 @@ def nelder_mead(
     return sim[order[0]].copy(), fun, nfev, nit, converged
 
 
-class JitCost:
+class JitCost(PathCoordinates):
     """L(z) of (7) over z = X[1:-1].ravel(), compiled; the interface of
     :class:`planner.cost_kernel.CostFunction` (``pack``, ``unpack``, ``poses``, ``terms``,
     call). ``args`` is the tuple of arrays the compiled functions take after z."""
 
     def __init__(self, X_init: Array, contacts: Sequence[Contact], params: MethodParams) -> None:
-        X_init = np.asarray(X_init, dtype=float)
-        if X_init.ndim != 2 or X_init.shape[1] != 6 or X_init.shape[0] < 3:
-            raise PlannerError(
-                f"X_init must be (N, 6) with N >= 3 (a via point to move), got {X_init.shape}"
-            )
-        if not np.all(np.isfinite(X_init)):
-            raise PlannerError("X_init must be finite")
-        self.params = params
-        self.n_ctrl = n = X_init.shape[0]
-        self.n_free = 6 * (n - 2)
-        self.start = X_init[0].copy()
-        self.goal = X_init[-1].copy()
-        self.Z_init = X_init[1:-1].copy()
-        self.B = np.ascontiguousarray(basis(n, params.n_q), dtype=float)
-        self.X = np.ascontiguousarray(X_init, dtype=float).copy()  # rows 0 and -1 stay fixed
+        super().__init__(X_init, params)
+        self.X = np.array(X_init, dtype=float, order="C")  # rows 0 and -1 stay fixed
         self.z_init = self.Z_init.ravel().copy()
         self.C = self._contact_array(list(contacts), params)
         self.n_contacts = self.C.shape[0]
@@ -859,23 +850,6 @@ class JitCost:
             row[_C_LNWP] = 1.0 + math.log(row[_C_WP]) if row[_C_WP] > 0 else 0.0
             rows.append(row)
         return np.array(rows, dtype=float).reshape(-1, _C_COLS)
-
-    def pack(self, X: Array) -> Array:
-        """Free variables z (6 D,) of control points X (N, 6)."""
-        X = np.asarray(X, dtype=float)
-        if X.shape != (self.n_ctrl, 6):
-            raise PlannerError(f"X must be ({self.n_ctrl}, 6), got {X.shape}")
-        out: Array = X[1:-1].ravel().copy()
-        return out
-
-    def unpack(self, z: Array) -> Array:
-        """Control points X (N, 6) of free variables z, with the fixed start and goal."""
-        return np.vstack([self.start, np.asarray(z, dtype=float).reshape(-1, 6), self.goal])
-
-    def poses(self, z: Array) -> Array:
-        """Evaluation poses x^q (N_q, 6) of free variables z."""
-        out: Array = self.B @ self.unpack(z)
-        return out
 
     def _z(self, z: Array) -> Array:
         z = np.ascontiguousarray(z, dtype=float)

@@ -82,19 +82,12 @@ def quat_conj_right_matrices(q_c: Array) -> Array:
     return M
 
 
-class CostFunction:
-    """L(z) of (7) over the free variables z = X[1:-1].ravel() (6 D,), start/goal fixed.
+class PathCoordinates:
+    """The free variables z = X[1:-1].ravel() (6 D,) of a path whose start and goal X[0],
+    X[-1] stay fixed, and its evaluation poses B @ X; shared by the NumPy and the compiled
+    objective."""
 
-    Build with :func:`build_cost`. ``pack``/``unpack`` convert between z and X (N, 6).
-    """
-
-    def __init__(
-        self,
-        X_init: Array,
-        contacts: Sequence[Contact],
-        params: MethodParams,
-        g1_override: G1Override | None = None,
-    ) -> None:
+    def __init__(self, X_init: Array, params: MethodParams) -> None:
         X_init = np.asarray(X_init, dtype=float)
         if X_init.ndim != 2 or X_init.shape[1] != 6 or X_init.shape[0] < 3:
             raise PlannerError(
@@ -108,7 +101,42 @@ class CostFunction:
         self.start = X_init[0].copy()
         self.goal = X_init[-1].copy()
         self.Z_init = X_init[1:-1].copy()  # (D, 6)
-        self.B = basis(n, params.n_q)  # (N_q, N)
+        self.B = np.ascontiguousarray(basis(n, params.n_q), dtype=float)  # (N_q, N)
+
+    def pack(self, X: Array) -> Array:
+        """Free variables z (6 D,) of control points X (N, 6)."""
+        X = np.asarray(X, dtype=float)
+        if X.shape != (self.n_ctrl, 6):
+            raise PlannerError(f"X must be ({self.n_ctrl}, 6), got {X.shape}")
+        out: Array = X[1:-1].ravel().copy()
+        return out
+
+    def unpack(self, z: Array) -> Array:
+        """Control points X (N, 6) of free variables z, with the fixed start and goal."""
+        return np.vstack([self.start, np.asarray(z, dtype=float).reshape(-1, 6), self.goal])
+
+    def poses(self, z: Array) -> Array:
+        """Evaluation poses x^q (N_q, 6) of free variables z."""
+        out: Array = self.B @ self.unpack(z)
+        return out
+
+
+class CostFunction(PathCoordinates):
+    """L(z) of (7) over the free variables z = X[1:-1].ravel() (6 D,), start/goal fixed.
+
+    Build with :func:`build_cost`. ``pack``/``unpack`` convert between z and X (N, 6).
+    """
+
+    def __init__(
+        self,
+        X_init: Array,
+        contacts: Sequence[Contact],
+        params: MethodParams,
+        g1_override: G1Override | None = None,
+    ) -> None:
+        super().__init__(X_init, params)
+        X_init = np.asarray(X_init, dtype=float)
+        n = self.n_ctrl
         # Control points transposed with a row of ones: the cardinal functions sum to one,
         # so the evaluation poses get a ones row too, which carries every constant offset
         # through the same matrix products. Everything per pair (contact, pose) is laid out
@@ -216,25 +244,6 @@ class CostFunction:
             self.log_add = np.concatenate([np.ones(2 * K), rot_add])[:, None]
             self._q = np.empty((4, p.n_q))
             self._vals = np.empty((3 * K, p.n_q))
-
-    # --- conversions ------------------------------------------------------------------
-
-    def pack(self, X: Array) -> Array:
-        """Free variables z (6 D,) of control points X (N, 6)."""
-        X = np.asarray(X, dtype=float)
-        if X.shape != (self.n_ctrl, 6):
-            raise PlannerError(f"X must be ({self.n_ctrl}, 6), got {X.shape}")
-        out: Array = X[1:-1].ravel().copy()
-        return out
-
-    def unpack(self, z: Array) -> Array:
-        """Control points X (N, 6) of free variables z, with the fixed start and goal."""
-        return np.vstack([self.start, np.asarray(z, dtype=float).reshape(-1, 6), self.goal])
-
-    def poses(self, z: Array) -> Array:
-        """Evaluation poses x^q (N_q, 6) of free variables z."""
-        out: Array = self.B @ self.unpack(z)
-        return out
 
     # --- the objective ----------------------------------------------------------------
 
