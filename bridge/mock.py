@@ -264,16 +264,12 @@ class KinematicMockExecutor(Executor):
     ) -> Result:
         with self._lock:
             joints = self._pose.tolist()
-        return Result.model_validate(
-            {
-                "trajectory_id": traj.trajectory_id,
-                "run_id": traj.run_id,
-                "attempt": traj.attempt,
-                "outcome": outcome,
-                "reason": reason,
-                "contact": contact,
-                "distance_m": distance,
-                "final_joint_positions": joints,
-                "homing": homing,
-            }
+        return Result.ending(
+            traj,
+            outcome,
+            reason=reason,
+            contact=contact,
+            distance_m=distance,
+            final_joint_positions=joints,
+            homing=homing,
         )

@@ -382,17 +382,8 @@ class ExecutorNode:
         return self._ended(traj, "fault", reason)
 
     def _ended(self, traj: Trajectory, outcome: str, reason: str) -> Result:
-        return Result.model_validate(
-            {
-                "trajectory_id": traj.trajectory_id,
-                "run_id": traj.run_id,
-                "attempt": traj.attempt,
-                "outcome": outcome,
-                "reason": reason,
-                "distance_m": 0.0,
-                "final_joint_positions": self._joints(),
-                "homing": "none",
-            }
+        return Result.ending(
+            traj, outcome, reason=reason, final_joint_positions=self._joints(), homing="none"
         )
 
 

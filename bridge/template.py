@@ -253,18 +253,14 @@ class HardwareExecutorTemplate(Executor):
         distance: float,
         homing: str,
     ) -> Result:
-        return Result.model_validate(
-            {
-                "trajectory_id": traj.trajectory_id,
-                "run_id": traj.run_id,
-                "attempt": traj.attempt,
-                "outcome": outcome,
-                "reason": reason,
-                "contact": contact,
-                "distance_m": distance,
-                "final_joint_positions": self.read_joints().tolist(),
-                "homing": homing,
-            }
+        return Result.ending(
+            traj,
+            outcome,
+            reason=reason,
+            contact=contact,
+            distance_m=distance,
+            final_joint_positions=self.read_joints().tolist(),
+            homing=homing,
         )
 
 

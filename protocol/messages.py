@@ -221,6 +221,34 @@ class Result(Message):
     homing: Homing
     """How the arm returned to the start: retraced the path, reset (simulation), or not."""
 
+    @classmethod
+    def ending(
+        cls,
+        traj: Trajectory,
+        outcome: str,
+        *,
+        final_joint_positions: Any,
+        homing: str,
+        reason: str = "",
+        contact: Contact | None = None,
+        distance_m: float = 0.0,
+    ) -> Result:
+        """The result that ends ``traj``: its trajectory id, run id and attempt, with the
+        outcome and the rest validated as any Result is (raises ValidationError)."""
+        return cls.model_validate(
+            {
+                "trajectory_id": traj.trajectory_id,
+                "run_id": traj.run_id,
+                "attempt": traj.attempt,
+                "outcome": outcome,
+                "reason": reason,
+                "contact": contact,
+                "distance_m": distance_m,
+                "final_joint_positions": final_joint_positions,
+                "homing": homing,
+            }
+        )
+
     @model_validator(mode="after")
     def _outcome_consistent(self) -> Result:
         if self.outcome == "contact" and self.contact is None:

@@ -207,6 +207,18 @@ def test_result_contact_required_iff_outcome_contact() -> None:
         decode(_pack(obj))
 
 
+def test_result_ending_copies_the_trajectory_ids_and_validates_like_any_result() -> None:
+    """Result.ending takes trajectory id, run id and attempt from the trajectory, and keeps
+    the outcome rules: a rejection without a reason is refused."""
+    traj = straight_trajectory("run7-a3").model_copy(update={"attempt": 3})
+    res = Result.ending(traj, "reached", final_joint_positions=[0.0] * 6, homing="none")
+    assert (res.trajectory_id, res.run_id, res.attempt) == ("run7-a3", traj.run_id, 3)
+    assert res.distance_m == 0.0 and res.contact is None and res.reason == ""
+    assert decode(encode(res)) == res
+    with pytest.raises(Exception, match="reason"):
+        Result.ending(traj, "rejected", final_joint_positions=[], homing="none")
+
+
 def test_rejected_result_needs_reason() -> None:
     """A rejected Result without a reason is refused naming reason."""
     with pytest.raises(Exception, match="reason"):
