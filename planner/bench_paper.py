@@ -20,8 +20,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from protocol.session import free_loopback_port
 from scenes.task import load_task
-from touchpath.demo import PAPER_TASKS, free_port, wait_for_cell
+from touchpath.demo import PAPER_TASKS, wait_for_cell
 from touchpath.services import start_cell, stop_all, touchpath_argv
 
 GIVE_UP_CORRECTIONS = 20
@@ -110,7 +111,7 @@ def table3_row(task: str, noise: float, runs: list[dict[str, Any]]) -> dict[str,
 
 def run(args: argparse.Namespace) -> int:
     """Start a cell, run every trial, print the tables (and write plots with --out)."""
-    port, cell = free_port(), "bench"
+    port, cell = free_loopback_port(), "bench"
     logs = (args.out or Path("runs") / "bench_paper") / "logs"
     store = (args.out or Path("runs") / "bench_paper") / "touchpath.sqlite3"
     services = start_cell(scene=args.tasks[0], cell=cell, port=port, store=store, log_dir=logs)

@@ -14,7 +14,6 @@ import argparse
 import json
 import os
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -29,15 +28,14 @@ from protocol.codec import decode, encode
 from protocol.examples import example_messages
 from protocol.messages import Result
 from protocol.node import Sequencer, reliable_publisher
-from protocol.session import install_stop_handlers, make_config, open_session
+from protocol.session import (
+    free_loopback_port,
+    install_stop_handlers,
+    make_config,
+    open_session,
+)
 
 CELL = "bench"
-
-
-def _free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
-        sock.bind(("127.0.0.1", 0))
-        return int(sock.getsockname()[1])
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -82,7 +80,7 @@ def measure(
     messages: int = 1000, rate_hz: float = 500.0, port: int | None = None, timeout_s: float = 60.0
 ) -> dict[str, float | int]:
     """Run the child publisher and return ``{"messages", "p50_ms", "p99_ms", "max_ms"}``."""
-    port = port or _free_port()
+    port = port or free_loopback_port()
     arrivals: list[tuple[int, bytes]] = []
     done = threading.Event()
 

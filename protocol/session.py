@@ -19,6 +19,7 @@ import json
 import logging
 import os
 import signal
+import socket
 import threading
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
@@ -36,6 +37,14 @@ DEFAULT_PORT = 7447
 CONFIG_ENV = "ZENOH_CONFIG"
 PORT_ENV = "TOUCHPATH_ZENOH_PORT"
 """Environment variable overriding DEFAULT_PORT (e.g. to run two stacks side by side)."""
+
+
+def free_loopback_port() -> int:
+    """A TCP port that was free on 127.0.0.1 a moment ago (bound to port 0 and released), for
+    a hub that tests, demos and benchmarks start on their own."""
+    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        return int(sock.getsockname()[1])
 
 
 def endpoint(port: int | None = None, host: str = DEFAULT_HOST) -> str:

@@ -11,7 +11,15 @@ from pathlib import Path
 
 import pytest
 
+from protocol.session import free_loopback_port
+
 REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture
+def port() -> int:
+    """A free loopback port for this test's Zenoh hub."""
+    return free_loopback_port()
 
 
 @pytest.fixture

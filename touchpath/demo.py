@@ -8,14 +8,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import socket
 import subprocess
 import sys
 from pathlib import Path
 from typing import Any
 
 from protocol.liveliness import PeerWatcher
-from protocol.session import make_config, open_session
+from protocol.session import free_loopback_port, make_config, open_session
 from touchpath.services import start_cell, stop_all, touchpath_argv
 
 PAPER_TASKS = ("part_box_unloading", "yarn_cone_removal", "part_extraction")
@@ -31,13 +30,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--port", type=int, default=0, help="hub port (0: a free one)")
     parser.add_argument("--no-report", action="store_true", help="skip the plots")
     parser.add_argument("--json", action="store_true", help="print the summaries as JSON")
-
-
-def free_port() -> int:
-    """A TCP port free on 127.0.0.1 right now."""
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def wait_for_cell(
@@ -93,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
     """Start the cell, run the tasks, report, stop; 0 iff every task is collision-free."""
     args.out.mkdir(parents=True, exist_ok=True)
     store = args.out / "touchpath.sqlite3"
-    port = args.port or free_port()
+    port = args.port or free_loopback_port()
     services = start_cell(
         scene=args.tasks[0], cell=args.cell, port=port, store=store, log_dir=args.out / "logs"
     )

@@ -14,7 +14,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from touchpath.demo import free_port, wait_for_cell
+from protocol.session import free_loopback_port
+from touchpath.demo import wait_for_cell
 from touchpath.services import Service, start, stop_all, touchpath_argv
 
 
@@ -75,8 +76,8 @@ class Cell:
 def make_cell(tmp_path: Path, scene: str, sim_args: list[str] | None = None) -> Cell:
     """A cell on a free loopback port with its store and logs under ``tmp_path``."""
     return Cell(
-        name="it" + str(free_port()),
-        port=free_port(),
+        name="it" + str(free_loopback_port()),
+        port=free_loopback_port(),
         store=tmp_path / "store.sqlite3",
         logs=tmp_path / "logs",
         scene=scene,

@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from touchpath.demo import free_port, wait_for_cell
+from protocol.session import free_loopback_port
+from touchpath.demo import wait_for_cell
 from touchpath.services import touchpath_argv
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(120)]
@@ -22,7 +23,7 @@ def _children(pid: int) -> list[int]:
 
 def test_ctrl_c_stops_both_services(tmp_path: Path) -> None:
     """SIGINT to `touchpath up` ends the simulator and the planner and exits 0."""
-    port, cell = free_port(), "up" + str(free_port())
+    port, cell = free_loopback_port(), "up" + str(free_loopback_port())
     argv = touchpath_argv(
         "up", "--scene", "part_extraction", "--cell", cell, "--port", str(port),
         "--store", str(tmp_path / "s.sqlite3"),

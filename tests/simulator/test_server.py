@@ -6,7 +6,6 @@ import contextlib
 import os
 import queue
 import signal
-import socket
 import subprocess
 import sys
 import time
@@ -23,18 +22,12 @@ from protocol.codec import decode, encode
 from protocol.liveliness import PeerWatcher, Presence
 from protocol.messages import ExecutorInfo, ExecutorState, Result, Trajectory
 from protocol.node import query_one, reliable_publisher
-from protocol.session import make_config, open_session
+from protocol.session import free_loopback_port, make_config, open_session
 from scenes.task import load_task
 from simulator.scene_dynamics import spline_poses
 
 REPO = Path(__file__).resolve().parents[2]
 CELL = "simtest"
-
-
-def _free_port() -> int:
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as sock:
-        sock.bind(("127.0.0.1", 0))
-        return int(sock.getsockname()[1])
 
 
 def _task_trajectory(name: str) -> Trajectory:
@@ -86,7 +79,7 @@ def _sim_server(port: int, *flags: str) -> Iterator[subprocess.Popen[str]]:
 @pytest.mark.integration
 def test_sim_server_answers_a_trajectory_from_another_process():
     """`touchpath sim` in its own process answers info and returns a contact Result."""
-    port = _free_port()
+    port = free_loopback_port()
     flags = ["--scene", "part_extraction", "--seed", "2", "--noise", "0.1"]
     with _sim_server(port, *flags) as proc:
         config = make_config(hub=False, port=port)
@@ -133,7 +126,7 @@ def test_sim_server_answers_a_trajectory_from_another_process():
 @pytest.mark.integration
 def test_sim_server_passes_the_bridge_conformance_suite():
     """Every check of bridge.conformance passes against `touchpath sim` (bare arm)."""
-    port = _free_port()
+    port = free_loopback_port()
     with _sim_server(port), open_session(make_config(hub=False, port=port)) as session:
         checks = run_checks(session, CELL, timeout_s=30.0)
     failed = [c for c in checks if not c.passed]
@@ -144,7 +137,7 @@ def test_sim_server_passes_the_bridge_conformance_suite():
 @pytest.mark.integration
 def test_sim_server_stops_motion_when_the_planner_heartbeat_stops():
     """A realtime motion is halted as a fault once the planner's heartbeat goes silent."""
-    port = _free_port()
+    port = free_loopback_port()
     with (
         _sim_server(port, "--realtime", "--planner-timeout", "0.5"),
         open_session(make_config(hub=False, port=port)) as session,
