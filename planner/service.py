@@ -23,6 +23,7 @@ import zenoh
 
 from planner.job import JobContext, job_noise, run_job, validate_request
 from planner.store import RunStore, StoreError, default_store_path
+from planner.warmup import warm_up
 from planner.zlink import ZenohExecutorLink
 from protocol import keys
 from protocol.liveliness import Presence
@@ -170,6 +171,15 @@ def run(args: argparse.Namespace) -> int:
     logging.basicConfig(level=args.log_level, format="%(asctime)s planner %(message)s")
     stop = install_stop_handlers()
     store_path = args.store or default_store_path()
+    # Before the token and the job queryable exist: a planner that is seen corrects at speed.
+    warm = warm_up()
+    log.info(
+        "optimiser ready in %.3f s (%d compiled, %d from the cache; warm correction %.4f s)",
+        warm.seconds,
+        warm.compiled,
+        warm.loaded,
+        warm.warm_seconds,
+    )
     with open_session(config_from_args(args, hub=False)) as session:
         node = PlannerNode(session, args.cell, store_path, stop)
         try:
