@@ -1,18 +1,31 @@
 """Pre-motion checks every executor should run on a trajectory before moving.
 
-Each check returns ``None`` when the trajectory passes or a one-line reason for a
-``rejected`` Result. NaN/Inf, lengths and timing order are already guaranteed by the message
-schema; these are the checks that need the robot's own limits.
+Each check returns ``None`` when the trajectory passes or a :class:`Failure`: the first
+failing sample, the ``CheckReply.reason_kind`` and a one-line reason for a ``rejected``
+Result. :func:`first_failure` runs them in order, and :func:`check_reply` turns its answer
+into the reply of the dry-run ``check`` queryable. NaN/Inf, lengths and timing order are
+already guaranteed by the message schema; these are the checks that need the robot's own limits.
 """
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
-from protocol.messages import Trajectory
+from protocol.messages import CheckReply, Trajectory
 
 SPEED_TOLERANCE = 1e-6
 """Relative slack on speed checks, so a path timed exactly at the limit passes."""
+
+
+class Failure(NamedTuple):
+    """Why a trajectory fails a check: sample ``index``, ``kind`` (ik, singularity,
+    joint_limit, workspace, speed, invalid) and the human ``reason``."""
+
+    index: int
+    kind: str
+    reason: str
 
 
 def segment_speeds(traj: Trajectory) -> np.ndarray:
@@ -22,43 +35,71 @@ def segment_speeds(traj: Trajectory) -> np.ndarray:
     return np.asarray(np.linalg.norm(np.diff(p, axis=0), axis=1) / np.diff(t))
 
 
-def check_speed(traj: Trajectory, robot_limit_m_s: float) -> str | None:
+def check_speed(traj: Trajectory, robot_limit_m_s: float) -> Failure | None:
     """Refuse a path faster than its own limit or the robot's (position part only)."""
     limit = min(traj.max_tcp_speed_m_s, robot_limit_m_s)
     speeds = segment_speeds(traj)
     worst = int(np.argmax(speeds))
     if speeds[worst] > limit * (1 + SPEED_TOLERANCE):
-        return (
+        return Failure(
+            worst,
+            "speed",
             f"segment {worst} moves at {speeds[worst]:.3f} m/s, over the speed limit "
-            f"{limit:.3f} m/s"
+            f"{limit:.3f} m/s",
         )
     return None
 
 
 def check_workspace(
     traj: Trajectory, lower: np.ndarray | list[float], upper: np.ndarray | list[float]
-) -> str | None:
+) -> Failure | None:
     """Refuse a path whose TCP position leaves the box ``[lower, upper]`` (m, base frame)."""
     p = np.asarray(traj.poses)[:, :3]
     lo, hi = np.asarray(lower, dtype=float), np.asarray(upper, dtype=float)
     outside = np.any((p < lo) | (p > hi), axis=1)
     if outside.any():
         i = int(np.argmax(outside))
-        return (
+        return Failure(
+            i,
+            "workspace",
             f"pose {i} at {p[i].round(4).tolist()} m is outside the workspace "
-            f"{lo.tolist()}..{hi.tolist()} m"
+            f"{lo.tolist()}..{hi.tolist()} m",
         )
     return None
 
 
-def check_rotation(traj: Trajectory, max_angle_rad: float = np.pi) -> str | None:
+def check_rotation(traj: Trajectory, max_angle_rad: float = np.pi) -> Failure | None:
     """Refuse relative rotations beyond ``max_angle_rad`` (rotation vectors past pi are
     ambiguous and usually a planner bug)."""
     r = np.asarray(traj.poses)[:, 3:]
     angles = np.linalg.norm(r, axis=1)
     i = int(np.argmax(angles))
     if angles[i] > max_angle_rad:
-        return (
-            f"pose {i} rotates {angles[i]:.3f} rad from the reference, over {max_angle_rad:.3f} rad"
+        return Failure(
+            i,
+            "invalid",
+            f"pose {i} rotates {angles[i]:.3f} rad from the reference, "
+            f"over {max_angle_rad:.3f} rad",
         )
     return None
+
+
+def first_failure(
+    traj: Trajectory,
+    lower: np.ndarray | list[float],
+    upper: np.ndarray | list[float],
+    robot_limit_m_s: float,
+) -> Failure | None:
+    """The kit's checks in order (workspace box, speed, rotation range); None if all pass."""
+    return (
+        check_workspace(traj, lower, upper)
+        or check_speed(traj, robot_limit_m_s)
+        or check_rotation(traj)
+    )
+
+
+def check_reply(traj: Trajectory, failure: Failure | None) -> CheckReply:
+    """The ``check`` queryable's reply for ``traj`` given the first failure (None: passed)."""
+    if failure is None:
+        return CheckReply.passed(traj)
+    return CheckReply.failed(traj, failure.index, failure.kind, failure.reason)

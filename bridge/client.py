@@ -18,6 +18,7 @@ from protocol.codec import decode
 from protocol.errors import ProtocolError
 from protocol.liveliness import PeerWatcher, Presence
 from protocol.messages import (
+    CheckReply,
     Command,
     CommandReply,
     ExecutorInfo,
@@ -110,6 +111,14 @@ class ExecutorClient:
             timeout_s,
         )
         assert isinstance(reply, CommandReply)
+        return reply
+
+    def check(self, traj: Trajectory, timeout_s: float = 10.0) -> CheckReply:
+        """Ask the executor's ``check`` queryable whether ``traj`` would be accepted (dry run)."""
+        reply = query_one(
+            self.session, keys.check(self.cell), self._sequencer.stamp(traj), CheckReply, timeout_s
+        )
+        assert isinstance(reply, CheckReply)
         return reply
 
     def send(self, traj: Trajectory) -> Trajectory:

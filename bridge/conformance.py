@@ -175,6 +175,29 @@ def run_checks(
 
         check("invalid trajectory is rejected without motion", invalid)
 
+        def dry_run() -> str:
+            features = client.info(timeout_s).features
+            if "check" not in features:
+                return "no 'check' in features: dry run not offered (optional)"
+            base = harmless[0] if harmless else harmless_trajectory(client.latest_state())
+            before = client.latest_state(timeout_s).joint_positions
+            bad = too_fast_trajectory(base).model_copy(update={"trajectory_id": "conf-check-bad"})
+            reply = client.check(bad, timeout_s)
+            assert reply.trajectory_id == bad.trajectory_id, "reply for another trajectory"
+            assert not reply.ok, "a too-fast trajectory passed the check"
+            kind = reply.reason_kind
+            assert kind in ("speed", "workspace"), f"reason_kind {kind}: 1 m in 1 ms is speed"
+            assert reply.sample_index is not None and reply.pose is not None
+            good = base.model_copy(update={"trajectory_id": "conf-check-good"})
+            ok = client.check(good, timeout_s)
+            assert ok.ok, f"the harmless trajectory failed the check: {ok.reason}"
+            after = client.latest_state(timeout_s).joint_positions
+            moved = max(abs(a - b) for a, b in zip(before, after, strict=True))
+            assert moved < 1e-4, f"joints moved {moved:.2g} rad during check"
+            return f"too fast: {kind} at sample {reply.sample_index}; harmless: ok"
+
+        check("check answers without motion", dry_run)
+
         def junk() -> str:
             client.send_raw(b"\xc1 not msgpack")
             client.send_raw(json.dumps({"kind": "trajectory"}).encode())

@@ -11,7 +11,15 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 
-from protocol.messages import Command, CommandReply, ExecutorInfo, ExecutorState, Result, Trajectory
+from protocol.messages import (
+    CheckReply,
+    Command,
+    CommandReply,
+    ExecutorInfo,
+    ExecutorState,
+    Result,
+    Trajectory,
+)
 
 
 class Executor(ABC):
@@ -56,6 +64,16 @@ class Executor(ABC):
 
         The returned Result's header is filled in by the node; its ids must match ``traj``.
         """
+
+    def check(self, traj: Trajectory) -> CheckReply | None:
+        """Dry run: every validation :meth:`execute` makes before motion, **without moving**.
+
+        Return :meth:`CheckReply.passed` or :meth:`CheckReply.failed` with the first failing
+        sample, or None when the backend offers no dry run (the default). A backend that
+        implements it lists ``check`` in ``info().features``. Called on the node's check
+        thread, possibly while :meth:`execute` runs: it must not touch the motion state.
+        """
+        return None
 
     @abstractmethod
     def home(self) -> None:

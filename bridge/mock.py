@@ -16,9 +16,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bridge.checks import check_rotation, check_speed, check_workspace
+from bridge.checks import check_reply, first_failure
 from bridge.executor import Executor
 from protocol.messages import (
+    CheckReply,
     Command,
     CommandReply,
     Contact,
@@ -124,7 +125,7 @@ class KinematicMockExecutor(Executor):
             dof=6,
             joint_limits=limits,
             max_tcp_speed_m_s=self.max_tcp_speed_m_s,
-            features=["reset_scene", "noise"],
+            features=["reset_scene", "noise", "check"],
             scene=self.scene,
         )
 
@@ -152,13 +153,9 @@ class KinematicMockExecutor(Executor):
 
     def execute(self, traj: Trajectory, should_stop: Callable[[], bool]) -> Result:
         """Validate, then follow the samples in 1 mm substeps checking contact at each."""
-        reason = (
-            check_workspace(traj, *self.workspace)
-            or check_speed(traj, self.max_tcp_speed_m_s)
-            or check_rotation(traj)
-        )
-        if reason is not None:
-            return self._result(traj, "rejected", reason, None, 0.0, "none")
+        failure = first_failure(traj, *self.workspace, self.max_tcp_speed_m_s)
+        if failure is not None:
+            return self._result(traj, "rejected", failure.reason, None, 0.0, "none")
         poses = np.asarray(traj.poses)  # (M, 6)
         times = np.asarray(traj.times)  # (M,)
         self._halt.clear()
@@ -205,6 +202,10 @@ class KinematicMockExecutor(Executor):
         with self._lock:
             self._mode = "idle"
         return self._result(traj, "reached", "", None, distance, "none")
+
+    def check(self, traj: Trajectory) -> CheckReply:
+        """Dry run of :meth:`execute`'s checks (workspace box, speed, rotation); no motion."""
+        return check_reply(traj, first_failure(traj, *self.workspace, self.max_tcp_speed_m_s))
 
     def home(self) -> None:
         """Retrace the last execution back to its first pose; mode idle afterwards."""

@@ -88,6 +88,7 @@ class ExecutorNode:
         self._sequencer = Sequencer(sender)
         self._inbox = Inbox()
         self._jobs: queue.Queue[_Job | None] = queue.Queue()
+        self._checks: queue.Queue[tuple[Trajectory, zenoh.Query]] = queue.Queue(maxsize=8)
         self._current: _Job | None = None
         self._lock = threading.Lock()
         self._stop = threading.Event()
@@ -114,10 +115,12 @@ class ExecutorNode:
             ),
             s.declare_queryable(keys.info(cell), self._inbox.queryable("info")),
             s.declare_queryable(keys.command(cell), self._inbox.queryable("command", Command)),
+            s.declare_queryable(keys.check(cell), self._inbox.queryable("check", Trajectory)),
         ]
         for name, target in (
             ("node", self._node_loop),
             ("worker", self._worker_loop),
+            ("check", self._check_loop),
             ("state", self._state_loop),
         ):
             thread = threading.Thread(target=target, name=f"executor-{name}", daemon=True)
@@ -195,6 +198,14 @@ class ExecutorNode:
             self._on_trajectory(event.msg)
         elif event.source == "info" and event.query is not None:
             self._reply(event.query, self.executor.info())
+        elif event.source == "check" and event.query is not None:
+            if not isinstance(event.msg, Trajectory):
+                _reply_err(event.query, "check query needs a Trajectory payload")
+                return
+            try:
+                self._checks.put_nowait((event.msg, event.query))
+            except queue.Full:
+                _reply_err(event.query, "check refused: too many checks pending")
         elif event.source == "command" and event.query is not None:
             if isinstance(event.msg, Command):
                 self._on_command(event.msg, event.query)
@@ -342,6 +353,25 @@ class ExecutorNode:
         else:
             reply = self.executor.configure(cmd)
         self._reply(query, reply)
+
+    # --- check thread: dry runs may take a while (IK along the path), off the node thread ---
+
+    def _check_loop(self) -> None:
+        while not self._stop.is_set():
+            try:
+                traj, query = self._checks.get(timeout=0.1)
+            except queue.Empty:
+                continue
+            try:
+                reply = self.executor.check(traj)
+            except Exception as exc:
+                log.exception("executor check failed")
+                _reply_err(query, f"executor error in check: {type(exc).__name__}: {exc}")
+                continue
+            if reply is None:
+                _reply_err(query, "check not supported by this executor")
+            else:
+                self._reply(query, reply)
 
     # --- state thread ---
 

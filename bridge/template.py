@@ -32,9 +32,10 @@ from collections.abc import Callable
 
 import numpy as np
 
-from bridge.checks import check_rotation, check_speed, check_workspace
+from bridge.checks import Failure, check_reply, first_failure
 from bridge.executor import Executor
 from protocol.messages import (
+    CheckReply,
     Command,
     CommandReply,
     Contact,
@@ -116,7 +117,7 @@ class HardwareExecutorTemplate(Executor):
             dof=len(self.joint_limits),
             joint_limits=self.joint_limits.tolist(),
             max_tcp_speed_m_s=self.max_tcp_speed_m_s,
-            features=[],  # a real cell cannot reset_scene
+            features=["check"],  # a real cell cannot reset_scene
         )
 
     def configure(self, cmd: Command) -> CommandReply:
@@ -125,43 +126,45 @@ class HardwareExecutorTemplate(Executor):
             command_id=cmd.command_id, ok=False, reason=f"{cmd.action!r} not supported by hardware"
         )
 
-    def validate(self, traj: Trajectory) -> tuple[str | None, list[np.ndarray]]:
-        """All checks before any motion; returns (reason or None, joint path).
+    def validate(self, traj: Trajectory) -> tuple[Failure | None, list[np.ndarray]]:
+        """All checks before any motion; returns (first failure or None, joint path).
 
         SAFETY: keep every check. Add your cell's: tool orientation cones, keep-out zones,
         self-collision, singularity distance.
         """
-        reason = (
-            check_workspace(traj, *self.workspace)
-            or check_speed(traj, self.max_tcp_speed_m_s)
-            or check_rotation(traj)
-        )
-        if reason:
-            return reason, []
+        failure = first_failure(traj, *self.workspace, self.max_tcp_speed_m_s)
+        if failure is not None:
+            return failure, []
         self._ref = np.asarray(traj.reference_quat_xyzw)
         q = self.read_joints()
         start = self.forward_kinematics(q)
         offset = float(np.linalg.norm(np.asarray(traj.poses[0][:3]) - start[:3]))
         if offset > 0.005:
             # SAFETY: never jump to the first sample; the planner must start where we are.
-            return f"first pose is {offset:.3f} m from the current TCP (max 0.005 m)", []
+            why = f"first pose is {offset:.3f} m from the current TCP (max 0.005 m)"
+            return Failure(0, "invalid", why), []
         path = []
+        lo, hi = self.joint_limits[:, 0], self.joint_limits[:, 1]
         for i, pose in enumerate(traj.poses):
             q_i = self.inverse_kinematics(np.asarray(pose), q)
             if q_i is None:
-                return f"pose {i} is unreachable", []
-            lo, hi = self.joint_limits[:, 0], self.joint_limits[:, 1]
+                return Failure(i, "ik", f"pose {i} is unreachable"), []
             if np.any(q_i < lo) or np.any(q_i > hi):
-                return f"pose {i} violates joint limits", []
+                return Failure(i, "joint_limit", f"pose {i} violates joint limits"), []
             path.append(q_i)
             q = q_i
         return None, path
 
+    def check(self, traj: Trajectory) -> CheckReply:
+        """Dry run: :meth:`validate` without moving (it reads the joints, commands nothing)."""
+        failure, _ = self.validate(traj)
+        return check_reply(traj, failure)
+
     def execute(self, traj: Trajectory, should_stop: Callable[[], bool]) -> Result:
         """Validate, stream setpoints at the trajectory's times, stop and retrace on contact."""
-        reason, path = self.validate(traj)
-        if reason is not None:
-            return self._result(traj, "rejected", reason, None, 0.0, "none")
+        failure, path = self.validate(traj)
+        if failure is not None:
+            return self._result(traj, "rejected", failure.reason, None, 0.0, "none")
         self._halt.clear()
         with self._lock:
             self._mode, self._traj_id, self._progress = "executing", traj.trajectory_id, 0.0

@@ -56,6 +56,11 @@ def command(cell: str) -> str:
     return f"{prefix(cell)}/executor/command"
 
 
+def check(cell: str) -> str:
+    """Executor queryable: Trajectory -> CheckReply (dry run, never moves)."""
+    return f"{prefix(cell)}/executor/check"
+
+
 def info(cell: str) -> str:
     """Executor queryable: (empty query) -> ExecutorInfo."""
     return f"{prefix(cell)}/executor/info"

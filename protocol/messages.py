@@ -262,6 +262,67 @@ class Result(Message):
         return self
 
 
+CheckKind = Literal["ik", "singularity", "joint_limit", "workspace", "speed", "invalid"]
+"""Why a dry-run check failed: no IK solution, too near a singularity (or a branch flip), a
+joint limit, the TCP workspace, a TCP or joint speed limit, or a malformed trajectory."""
+
+
+class CheckReply(Message):
+    """Answer of the executor's ``check`` queryable to a Trajectory: would it be accepted?
+
+    The executor runs every validation it does before motion, without moving. ``ok`` True, or
+    the first failing sample (index into ``poses``), its pose, the kind and a human reason.
+    ``margins`` (optional, empty if not computed): per trajectory sample, the smallest
+    singular value of the arm's geometric Jacobian there (m and rad mixed, as the executor's
+    own singularity test uses it); 0 where no joint solution was found.
+    """
+
+    KIND: ClassVar[str] = "check_reply"
+    kind: Literal["check_reply"] = "check_reply"
+    trajectory_id: Id
+    ok: bool
+    sample_index: NonNegativeInt | None = None
+    """First trajectory sample that fails (None when ok)."""
+    pose: Pose | None = None
+    """That sample's pose, as in the trajectory (None when ok)."""
+    reason_kind: CheckKind | None = None
+    reason: str = Field(default="", max_length=4096)
+    margins: Vector = Field(default_factory=list)
+
+    @classmethod
+    def passed(cls, traj: Trajectory, margins: Any = ()) -> CheckReply:
+        """The reply for a trajectory that passes every check."""
+        return cls(trajectory_id=traj.trajectory_id, ok=True, margins=list(margins))
+
+    @classmethod
+    def failed(
+        cls, traj: Trajectory, sample_index: int, kind: str, reason: str, margins: Any = ()
+    ) -> CheckReply:
+        """The reply for ``traj`` failing at ``sample_index`` (clipped to its samples)."""
+        k = min(max(int(sample_index), 0), len(traj.poses) - 1)
+        return cls.model_validate(
+            {
+                "trajectory_id": traj.trajectory_id,
+                "ok": False,
+                "sample_index": k,
+                "pose": traj.poses[k],
+                "reason_kind": kind,
+                "reason": reason or kind,
+                "margins": list(margins),
+            }
+        )
+
+    @model_validator(mode="after")
+    def _failure_complete(self) -> CheckReply:
+        if self.ok and (self.sample_index is not None or self.reason_kind is not None):
+            raise ValueError("sample_index, reason_kind: must be null when ok")
+        if not self.ok and (self.sample_index is None or self.reason_kind is None):
+            raise ValueError("sample_index, reason_kind: required when not ok")
+        if not self.ok and not self.reason:
+            raise ValueError("reason: required when not ok")
+        return self
+
+
 Mode = Literal["idle", "executing", "homing", "stopped", "fault"]
 
 
@@ -342,7 +403,8 @@ class ExecutorInfo(Message):
     dh: Annotated[list[DHRow], BeforeValidator(_as_list)] = Field(default_factory=list)
     """(dof, 4) standard DH rows ``[theta_offset, d, a, alpha]`` (rad, m, m, rad), or empty."""
     features: list[str] = Field(default_factory=list)
-    """Optional capabilities, e.g. ``reset_scene``, ``noise``."""
+    """Optional capabilities, e.g. ``reset_scene``, ``noise``, ``check`` (the dry-run
+    ``check`` queryable)."""
     scene: str | None = None
     """Loaded scene (simulators), else None."""
     workspace: WorkspaceLimits | None = None
@@ -440,6 +502,7 @@ MESSAGE_TYPES: tuple[type[Message], ...] = (
     Command,
     CommandReply,
     ExecutorInfo,
+    CheckReply,
     Heartbeat,
     JobRequest,
     JobReply,

@@ -31,6 +31,7 @@ import numpy as np
 
 from bridge.executor import Executor
 from protocol.messages import (
+    CheckReply,
     Command,
     CommandReply,
     Contact,
@@ -42,15 +43,7 @@ from protocol.messages import (
     WorkspaceLimits,
 )
 from simulator.arm import DOF, JOINT_LIMITS, PAPER_DH, ROBOT_NAME
-from simulator.follow import (
-    check_joint_speed,
-    check_tcp_speed,
-    follow,
-    plan_joints,
-    retrace,
-    slow_for_joint_limits,
-    tick_references,
-)
+from simulator.follow import follow, retrace, tick_references
 from simulator.ik import IKSolver
 from simulator.model import ArmModel, build_model
 from simulator.pose import (
@@ -60,6 +53,7 @@ from simulator.pose import (
     rotation_error,
 )
 from simulator.sim import ArmSim
+from simulator.validate import Verdict, jacobian_margins, validate_trajectory
 
 __all__ = [
     "DEFAULT_WORKSPACE",
@@ -186,6 +180,7 @@ class MujocoExecutor(Executor):
         self.arm: ArmModel = arm
         self.sim = ArmSim(arm, noise_sigma=self.noise_sigma, seed=seed)
         self.ik = IKSolver(arm)
+        self._check_ik = IKSolver(arm)  # the check thread's own: execute's is never shared
         self.home_q = self._task_start_q()
         self.start_q = self.home_q.copy()
         self._reset_to(self.home_q)
@@ -217,7 +212,7 @@ class MujocoExecutor(Executor):
             joint_limits=JOINT_LIMITS.tolist(),
             max_tcp_speed_m_s=self.max_tcp_speed,
             dh=[list(row) for row in PAPER_DH],
-            features=["reset_scene", "noise"],
+            features=["reset_scene", "noise", "check"],
             scene=self.scene,
             workspace=WorkspaceLimits(
                 center=list(self.workspace.center),
@@ -294,49 +289,52 @@ class MujocoExecutor(Executor):
             finally:
                 self._busy = False
 
-    def _execute(self, traj: Trajectory, should_stop: Callable[[], bool]) -> Result:
-        q_now = self.sim.joints()
-        poses = np.asarray(traj.poses, dtype=float)  # (M, 6)
-        times = np.asarray(traj.times, dtype=float)  # (M,)
+    def _ik_start(self, traj: Trajectory) -> np.ndarray:
+        """Where path IK starts: the current joints when the path starts where the TCP is (no
+        jump); otherwise the task's home configuration, not wherever the last attempt left the
+        arm, so the same path takes the same branch every time."""
+        poses = np.asarray(traj.poses, dtype=float)
         quat = np.asarray(traj.reference_quat_xyzw, dtype=float)
-        # The protocol refuses these on decode; an executor checks again before moving.
-        if not (np.isfinite(poses).all() and np.isfinite(times).all() and np.isfinite(quat).all()):
-            return _reject(
-                traj, "non-finite value (NaN or Inf) in poses, times or reference", q_now
-            )
-        if poses.ndim != 2 or poses.shape[1] != 6 or times.shape != (len(poses),):
-            return _reject(traj, f"poses must be (M, 6) with M times, got {poses.shape}", q_now)
-        if traj.frame != "base":
-            return _reject(traj, f"frame must be 'base', got {traj.frame!r}", q_now)
-        if len(times) < 2 or np.any(np.diff(times) <= 0.0):
-            return _reject(traj, "times must be strictly increasing", q_now)
-        why = self.workspace.violation(poses[:, :3])
-        if why:
-            return _reject(traj, why, q_now)
-        limit = min(float(traj.max_tcp_speed_m_s), self.max_tcp_speed)
-        why = check_tcp_speed(poses, times, limit, MAX_TCP_ANGULAR_SPEED)
-        if why:
-            return _reject(traj, why, q_now)
-        R_ref = quat_xyzw_to_matrix(quat)
-        t_plan = time.perf_counter()
-        # IK starts from the current joints when the path starts where the TCP is (no jump);
-        # otherwise from the task's home configuration, not from wherever the last attempt
-        # left the arm, so the same path takes the same branch every time.
+        if not (np.isfinite(poses[0]).all() and np.isfinite(quat).all()):
+            return self.home_q
         p_now, R_now = self.sim.tcp()
-        R_start = absolute_rotations(poses[0, 3:], R_ref)[0]
+        R_start = absolute_rotations(poses[0, 3:], quat_xyzw_to_matrix(quat))[0]
         here = (
             np.linalg.norm(poses[0, :3] - p_now) < 1e-3
             and np.linalg.norm(rotation_error(R_start, R_now)) < 1e-3
         )
-        plan, why = plan_joints(self.ik, poses, times, R_ref, q_now if here else self.home_q)
-        if plan is None:
-            return _reject(traj, why, q_now)
-        plan, why = slow_for_joint_limits(plan)
-        if why:
-            return _reject(traj, why, q_now)
-        why = check_joint_speed(plan)  # a safeguard: the slowed plan must pass
-        if why:
-            return _reject(traj, why, q_now)
+        return self.sim.joints() if here else self.home_q
+
+    def _validate(self, traj: Trajectory, ik: IKSolver) -> Verdict:
+        return validate_trajectory(
+            traj,
+            ik,
+            self.workspace,
+            self.max_tcp_speed,
+            MAX_TCP_ANGULAR_SPEED,
+            self._ik_start(traj),
+        )
+
+    def check(self, traj: Trajectory) -> CheckReply:
+        """Dry run of every check :meth:`execute` makes, with the check thread's own IK
+        solver (no motion, no change to the arm); margins are the smallest Jacobian singular
+        value per sample."""
+        ik = self._check_ik
+        verdict = self._validate(traj, ik)
+        times = np.asarray(traj.times, dtype=float)
+        if verdict.plan is None:
+            return CheckReply.failed(traj, verdict.index, verdict.kind, verdict.reason)
+        return CheckReply.passed(traj, jacobian_margins(ik, verdict.plan, times).tolist())
+
+    def _execute(self, traj: Trajectory, should_stop: Callable[[], bool]) -> Result:
+        q_now = self.sim.joints()
+        times = np.asarray(traj.times, dtype=float)  # (M,)
+        t_plan = time.perf_counter()
+        verdict = self._validate(traj, self.ik)
+        if verdict.plan is None:
+            return _reject(traj, verdict.reason, q_now)
+        plan = verdict.plan
+        R_ref = quat_xyzw_to_matrix(np.asarray(traj.reference_quat_xyzw, dtype=float))
 
         # Accepted: place the arm at the start (simulation reset) and follow.
         self._R_ref = R_ref

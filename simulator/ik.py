@@ -187,9 +187,13 @@ class IKSolver:
         # A path that runs into a singular configuration is the usual cause of a failure
         # right next to solved samples; say so, it tells the planner what to avoid.
         sigma = float(np.linalg.svd(self.jacobian(q), compute_uv=False)[-1])
-        if sigma >= below:
-            return ""
-        return f" (near a singularity: smallest Jacobian singular value {sigma:.2g})"
+        if sigma < below:
+            return f" (near a singularity: smallest Jacobian singular value {sigma:.2g})"
+        # A joint held at its limit by the clamp is the other usual cause.
+        at = np.flatnonzero(~self.full_turn & ((q <= self.lower + 1e-3) | (q >= self.upper - 1e-3)))
+        if len(at):
+            return f" (joint {int(at[0]) + 1} at its limit)"
+        return ""
 
     def solve_path(
         self,

@@ -11,7 +11,7 @@ import pytest
 from bridge.conformance import run_checks
 from bridge.mock import KinematicMockExecutor
 from bridge.node import ExecutorNode
-from protocol.messages import Result, Trajectory
+from protocol.messages import CheckReply, Result, Trajectory
 from protocol.session import make_config, open_session
 
 CELL = "conf"
@@ -27,7 +27,8 @@ def test_conformance_passes_against_mock_server_subprocess(
         checks = run_checks(session, CELL, timeout_s=15.0)
     failed = [c for c in checks if not c.passed]
     assert not failed, failed
-    assert len(checks) == 8
+    assert len(checks) == 9
+    assert "harmless: ok" in {c.name: c for c in checks}["check answers without motion"].detail
     server.terminate()
     _out, err = server.communicate(timeout=10)
     assert server.returncode == 0, err
@@ -58,3 +59,19 @@ def test_conformance_fails_a_backend_that_does_not_reject(port: int, reckless_no
         checks = {c.name: c for c in run_checks(session, CELL, timeout_s=10.0)}
     assert checks["harmless trajectory gets its result"].passed
     assert not checks["invalid trajectory is rejected without motion"].passed
+
+
+class _LyingCheck(KinematicMockExecutor):
+    """A broken dry run: says every trajectory would pass."""
+
+    def check(self, traj: Trajectory) -> CheckReply:
+        return CheckReply.passed(traj)
+
+
+def test_conformance_fails_a_check_that_passes_everything(port: int) -> None:
+    """The 'check answers without motion' rule fails when the dry run passes a too-fast path."""
+    with open_session(make_config(port=port)) as session:
+        with ExecutorNode(_LyingCheck(), CELL, session):
+            checks = {c.name: c for c in run_checks(session, CELL, timeout_s=10.0)}
+    assert checks["invalid trajectory is rejected without motion"].passed
+    assert not checks["check answers without motion"].passed

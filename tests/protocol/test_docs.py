@@ -33,6 +33,7 @@ def test_doc_lists_every_key() -> None:
         keys.state(cell),
         keys.command(cell),
         keys.info(cell),
+        keys.check(cell),
         keys.planner_job(cell),
     ):
         assert f"`{key.removeprefix('touchpath/c/')}`" in text

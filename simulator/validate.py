@@ -1,0 +1,148 @@
+"""Every check the MuJoCo executor makes before motion, as one function shared by ``execute``
+and the dry-run ``check`` (docs/protocol.md, "check").
+
+Order (the first failure wins): non-finite values or a malformed trajectory (``invalid``), a
+TCP position outside the workspace (``workspace``), a TCP speed or rotation rate over the
+limit (``speed``), a sample IK cannot reach (``ik``; ``singularity`` when the arm is near a
+singular configuration there or the solution flips branch; ``joint_limit`` when a joint sits
+at its limit), a joint speed the controller could only meet by slowing more than tenfold
+(``singularity``: the path passes near one) or over its limit (``speed``).
+
+Failures name the **trajectory** sample (index into ``poses``) where they occur, mapped back
+from the IK nodes' times.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from protocol.messages import Trajectory
+from simulator.follow import (
+    JointPlan,
+    check_joint_speed,
+    check_tcp_speed,
+    plan_joints,
+    slow_for_joint_limits,
+)
+from simulator.ik import IKSolver
+from simulator.pose import quat_xyzw_to_matrix
+
+__all__ = ["SINGULAR_BELOW", "Verdict", "jacobian_margins", "validate_trajectory"]
+
+SINGULAR_BELOW = 0.05
+"""Smallest Jacobian singular value under which an IK failure counts as a singularity."""
+
+
+class Verdict(NamedTuple):
+    """``plan`` when the trajectory passes, else None with the failing trajectory sample
+    ``index``, the check ``kind`` (a ``CheckReply.reason_kind``) and the human ``reason``."""
+
+    plan: JointPlan | None
+    index: int
+    kind: str
+    reason: str
+
+
+def _fail(index: int, kind: str, reason: str) -> Verdict:
+    return Verdict(None, int(index), kind, reason)
+
+
+def _sample_at(times: np.ndarray, t: float) -> int:
+    """The trajectory sample (index into ``times``) whose segment contains path time t."""
+    return int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 1))
+
+
+def _first_outside(workspace: object, positions: np.ndarray) -> int:
+    center = np.asarray(workspace.center)  # type: ignore[attr-defined]
+    dist = np.linalg.norm(positions - center, axis=1)  # (M,)
+    bad = np.flatnonzero((dist > workspace.radius) | (positions[:, 2] < workspace.z_min))  # type: ignore[attr-defined]
+    return int(bad[0]) if len(bad) else -1
+
+
+def _ik_kind(reason: str) -> str:
+    if "singularity" in reason or "branch jump" in reason:
+        return "singularity"
+    if "at its limit" in reason:
+        return "joint_limit"
+    return "ik"
+
+
+def validate_trajectory(
+    traj: Trajectory,
+    ik: IKSolver,
+    workspace: object,
+    max_tcp_speed: float,
+    max_tcp_angular_speed: float,
+    q_start: np.ndarray,
+) -> Verdict:
+    """Check ``traj`` as the executor does before motion; IK warm-started from ``q_start`` (6,).
+
+    ``workspace`` is a :class:`simulator.executor.Workspace`; ``max_tcp_speed`` (m/s) the
+    executor's own ceiling (the trajectory's ``max_tcp_speed_m_s`` may only lower it).
+    """
+    poses = np.asarray(traj.poses, dtype=float)  # (M, 6)
+    times = np.asarray(traj.times, dtype=float)  # (M,)
+    quat = np.asarray(traj.reference_quat_xyzw, dtype=float)
+    # The protocol refuses these on decode; an executor checks again before moving.
+    if not (np.isfinite(poses).all() and np.isfinite(times).all() and np.isfinite(quat).all()):
+        return _fail(0, "invalid", "non-finite value (NaN or Inf) in poses, times or reference")
+    if poses.ndim != 2 or poses.shape[1] != 6 or times.shape != (len(poses),):
+        return _fail(0, "invalid", f"poses must be (M, 6) with M times, got {poses.shape}")
+    if traj.frame != "base":
+        return _fail(0, "invalid", f"frame must be 'base', got {traj.frame!r}")
+    if len(times) < 2 or np.any(np.diff(times) <= 0.0):
+        return _fail(0, "invalid", "times must be strictly increasing")
+    k = _first_outside(workspace, poses[:, :3])
+    if k >= 0:
+        why = workspace.violation(poses[:, :3])  # type: ignore[attr-defined]
+        return _fail(k, "workspace", why)
+    limit = min(float(traj.max_tcp_speed_m_s), max_tcp_speed)
+    why = check_tcp_speed(poses, times, limit, max_tcp_angular_speed)
+    if why:
+        return _fail(_speed_sample(why), "speed", why)
+    R_ref = quat_xyzw_to_matrix(quat)
+    plan, why = plan_joints(ik, poses, times, R_ref, q_start)
+    if plan is None:
+        return _fail(_sample_at(times, _time_in(why)), _ik_kind(why), why)
+    slowed, why = slow_for_joint_limits(plan)
+    if why:
+        return _fail(_sample_at(times, _time_in(why)), "singularity", why)
+    why = check_joint_speed(slowed)  # a safeguard: the slowed plan must pass
+    if why:
+        return _fail(_sample_at(times, _time_in(why)), "speed", why)
+    return Verdict(slowed, -1, "", "")
+
+
+def _time_in(reason: str) -> float:
+    """The ``t = ... s`` a follow-module reason names (0 if none)."""
+    mark = "t = "
+    i = reason.find(mark)
+    if i < 0:
+        return 0.0
+    tail = reason[i + len(mark) :].split(" ", 1)[0]
+    try:
+        return float(tail)
+    except ValueError:
+        return 0.0
+
+
+def _speed_sample(reason: str) -> int:
+    """The first sample of the segment a TCP speed reason names (0 if none)."""
+    mark = "between samples "
+    i = reason.find(mark)
+    if i < 0:
+        return 0
+    try:
+        return int(reason[i + len(mark) :].split(" ", 1)[0])
+    except ValueError:
+        return 0
+
+
+def jacobian_margins(ik: IKSolver, plan: JointPlan, times: np.ndarray) -> np.ndarray:
+    """Per trajectory sample (times (M,) s), the smallest singular value of the TCP Jacobian
+    at the plan's nearest IK node (the executor's singularity measure)."""
+    sig = np.array([np.linalg.svd(ik.jacobian(q), compute_uv=False)[-1] for q in plan.q])
+    idx = np.clip(np.searchsorted(plan.t_path, times), 0, len(plan.q) - 1)  # (M,)
+    return sig[idx]
