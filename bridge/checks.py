@@ -20,10 +20,10 @@ SPEED_TOLERANCE = 1e-6
 
 
 class Failure(NamedTuple):
-    """Why a trajectory fails a check: sample ``index``, ``kind`` (ik, singularity,
+    """Why a trajectory fails a check: the ``sample`` index, ``kind`` (ik, singularity,
     joint_limit, workspace, speed, invalid) and the human ``reason``."""
 
-    index: int
+    sample: int
     kind: str
     reason: str
 
@@ -102,4 +102,4 @@ def check_reply(traj: Trajectory, failure: Failure | None) -> CheckReply:
     """The ``check`` queryable's reply for ``traj`` given the first failure (None: passed)."""
     if failure is None:
         return CheckReply.passed(traj)
-    return CheckReply.failed(traj, failure.index, failure.kind, failure.reason)
+    return CheckReply.failed(traj, failure.sample, failure.kind, failure.reason)

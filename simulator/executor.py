@@ -323,7 +323,7 @@ class MujocoExecutor(Executor):
         verdict = self._validate(traj, ik)
         times = np.asarray(traj.times, dtype=float)
         if verdict.plan is None:
-            return CheckReply.failed(traj, verdict.index, verdict.kind, verdict.reason)
+            return CheckReply.failed(traj, verdict.sample, verdict.kind, verdict.reason)
         return CheckReply.passed(traj, jacobian_margins(ik, verdict.plan, times).tolist())
 
     def _execute(self, traj: Trajectory, should_stop: Callable[[], bool]) -> Result:

@@ -36,11 +36,11 @@ SINGULAR_BELOW = 0.05
 
 
 class Verdict(NamedTuple):
-    """``plan`` when the trajectory passes, else None with the failing trajectory sample
-    ``index``, the check ``kind`` (a ``CheckReply.reason_kind``) and the human ``reason``."""
+    """``plan`` when the trajectory passes, else None with the failing trajectory
+    ``sample``, the check ``kind`` (a ``CheckReply.reason_kind``) and the human ``reason``."""
 
     plan: JointPlan | None
-    index: int
+    sample: int
     kind: str
     reason: str
 
