@@ -31,6 +31,8 @@ COMMANDS: dict[str, Subcommand] = {
     "run": Subcommand("planner.client", "submit a correction job and follow it", ""),
     "runs": Subcommand("planner.runs_cli", "list runs in the run store", ""),
     "report": Subcommand("planner.report", "write plots for a stored run", "report"),
+    "export": Subcommand("planner.export", "export a stored run's path (JSON or CSV)", "planner"),
+    "play": Subcommand("planner.play", "replay a stored run's path once, uncorrected", "planner"),
     "up": Subcommand("touchpath.up", "start the simulator and the planner (make up)", "all"),
     "demo": Subcommand("touchpath.demo", "correct the three paper tasks end to end", "all"),
 }
