@@ -17,6 +17,7 @@ from planner.contact import Contact
 from planner.cost_jit import JitCost, build_jit_cost
 from planner.cost_kernel import CostFunction, build_cost
 from planner.errors import PlannerError
+from planner.guards import guard_penalty, no_guards
 from planner.insertion import decide_insertion, insert_control_point
 from planner.optimizer import Optimizer, initial_simplex, make_optimizer
 from planner.optimizer_jit import JitNelderMead
@@ -39,6 +40,8 @@ class CorrectionReport:
 
     X: Array
     X_init: Array
+    X_opt: Array
+    """(N, 6) the optimum before any insertion (same rows as the X corrected)."""
     cost_before: float
     cost_after: float
     nfev: int
@@ -59,22 +62,44 @@ def build_method_cost(
     ik: IK | None = None,
     *,
     compiled: bool = False,
-) -> CostFunction | JitCost:
+    guards: Array | None = None,
+) -> CostFunction | JitCost | GuardedCost:
     """The objective of ``method`` ("proposed" or "baseline"; the baseline needs ``ik``).
 
     ``compiled``: the proposed method's objective as :class:`planner.cost_jit.JitCost` (for
     :class:`planner.optimizer_jit.JitNelderMead`); the baseline's calls a Python IK and is
     always the NumPy kernel's.
     """
+    has_guards = guards is not None and len(guards) > 0
     if method == "proposed":
         if compiled:
-            return build_jit_cost(X_init, contacts, params)
-        return build_cost(X_init, contacts, params)
+            return build_jit_cost(X_init, contacts, params, guards)
+        cost = build_cost(X_init, contacts, params)
+        return GuardedCost(cost, guards) if has_guards else cost
     if method == "baseline":
         if ik is None:
             raise PlannerError("method 'baseline' needs an ik(poses (M, 6)) -> joints callable")
-        return build_baseline_cost(X_init, contacts, params, ik)
+        cost = build_baseline_cost(X_init, contacts, params, ik)
+        return GuardedCost(cost, guards) if has_guards else cost
     raise PlannerError(f"unknown method {method!r}; valid: {list(METHODS)}")
+
+
+class GuardedCost:
+    """A NumPy objective plus the guards of :mod:`planner.guards` (the compiled objective
+    takes them itself); the interface of :class:`planner.cost_kernel.CostFunction`."""
+
+    def __init__(self, cost: CostFunction, guards: Array | None) -> None:
+        self.cost = cost
+        self.G = guards if guards is not None else no_guards()
+        self.pack, self.unpack, self.poses = cost.pack, cost.unpack, cost.poses
+
+    def __call__(self, z: Array) -> float:
+        """L(z) of (7) plus the guards' penalty."""
+        return float(self.cost(z)) + guard_penalty(self.cost.poses(z), self.G)
+
+    def with_guards(self, extra: Array) -> GuardedCost:
+        """The same objective with guard rows ``extra`` added."""
+        return GuardedCost(self.cost, np.vstack([self.G, np.asarray(extra).reshape(-1, 10)]))
 
 
 def correct(
@@ -85,6 +110,9 @@ def correct(
     method: str = "proposed",
     ik: IK | None = None,
     optimizer: Optimizer | None = None,
+    *,
+    guards: Array | None = None,
+    insertion: bool = True,
 ) -> CorrectionReport:
     """Correct control points X (N, 6) against the contact history (paper (6)).
 
@@ -93,7 +121,9 @@ def correct(
     names (by default the compiled one, on the compiled objective). With only start and
     goal (N = 2) there is nothing to move, so the segment's midpoint is inserted first (into
     X and X_init). Afterwards the insertion test of 4.5 may add one point
-    (``params.insertion``).
+    (``params.insertion`` and ``insertion``). ``guards`` (K, 10): rows of
+    :mod:`planner.guards` (refused poses, workspace) added to the objective; none gives the
+    paper's cost exactly.
     """
     t0 = time.perf_counter()
     X = np.array(X, dtype=float)
@@ -110,7 +140,7 @@ def correct(
     # baseline's) it takes the same steps in Python (LeanNelderMead).
     # Wrappers (planner.workspace.WorkspaceGuard) say whether their inner optimiser is it.
     compiled = isinstance(opt, JitNelderMead) or bool(getattr(opt, "compiled_objective", False))
-    cost = build_method_cost(X_init, contacts, params, method, ik, compiled=compiled)
+    cost = build_method_cost(X_init, contacts, params, method, ik, compiled=compiled, guards=guards)
     z0 = cost.pack(X)
     d = X.shape[0] - 2
     res = opt.minimize(
@@ -122,7 +152,8 @@ def correct(
     )
     cost_before = float(cost(z0))
     X_new = cost.unpack(res.x)
-    if params.insertion:
+    X_opt = X_new.copy()
+    if params.insertion and insertion:
         decision = decide_insertion(X_new, contacts, params)
         e_max = decision.e_max
         if decision.insert:
@@ -131,6 +162,7 @@ def correct(
     return CorrectionReport(
         X=X_new,
         X_init=X_init,
+        X_opt=X_opt,
         cost_before=cost_before,
         cost_after=float(res.fun),
         nfev=res.nfev,

@@ -60,6 +60,7 @@ __all__ = [
     "atan_ratio",
     "build_jit_cost",
     "exp_",
+    "guard_total",
     "jit_cost",
     "jit_terms",
     "nelder_mead",
@@ -83,6 +84,16 @@ _P_A1, _P_A2, _P_A3, _P_A4 = 9, 10, 11, 12
 _P_WP, _P_WO = 13, 14
 _P_ORIENT = 15  # 1.0 when any contact has an orientation term
 _P_LEN = 16
+
+# Columns of the guard array G (K, 10): penalties of ours outside the paper's cost
+# (planner.guards), zero where the path keeps clear of them.
+_G_KIND = 0  # GUARD_AVOID, GUARD_REACH or GUARD_FLOOR
+_G_A = 1  # avoid: pose [x, y, z, rx, ry, rz]; reach: centre [x, y, z], radius; floor: z at 3
+_G_RP = 7  # avoid: radius in position, m
+_G_RO = 8  # avoid: radius in rotation vector, rad
+_G_W = 9  # weight
+_G_COLS = 10
+GUARD_AVOID, GUARD_REACH, GUARD_FLOOR = 0.0, 1.0, 2.0
 
 # Rows of the work array ``scratch`` (_S_ROWS, N_q padded): 0-2 positions, 3-5 rotation
 # vectors, 6-9 quaternions [x, y, z, w], 10 the running max over contacts, 11-15 the
@@ -618,13 +629,57 @@ def jit_terms(
 
 
 @numba.njit(cache=True)
+def guard_total(nq: int, P: Array, G: Array) -> float:
+    """Sum over the guards G (K, 10) and the evaluation poses P[0:6, :nq] of the penalties
+    of planner.guards: an avoided pose, w (1 - d^2)^2 inside its ellipsoid (d^2 = |dp|^2 /
+    r_p^2 + |dr|^2 / r_o^2 < 1); the reach sphere, w times the distance beyond it (m); the
+    floor, w times the depth below it (m)."""
+    total = 0.0
+    for g in range(G.shape[0]):
+        kind, w = G[g, _G_KIND], G[g, _G_W]
+        if kind == GUARD_AVOID:
+            ip = 1.0 / (G[g, _G_RP] * G[g, _G_RP])
+            io = 1.0 / (G[g, _G_RO] * G[g, _G_RO])
+            for k in range(nq):
+                dp = 0.0
+                do = 0.0
+                for j in range(3):
+                    d = P[j, k] - G[g, _G_A + j]
+                    dp += d * d
+                    d = P[j + 3, k] - G[g, _G_A + 3 + j]
+                    do += d * d
+                d2 = dp * ip + do * io
+                if d2 < 1.0:
+                    total += w * (1.0 - d2) * (1.0 - d2)
+        elif kind == GUARD_REACH:
+            for k in range(nq):
+                dist = 0.0
+                for j in range(3):
+                    d = P[j, k] - G[g, _G_A + j]
+                    dist += d * d
+                out = math.sqrt(dist) - G[g, _G_A + 3]
+                if out > 0.0:
+                    total += w * out
+        else:
+            for k in range(nq):
+                below = G[g, _G_A + 2] - P[2, k]
+                if below > 0.0:
+                    total += w * below
+    return total
+
+
+@numba.njit(cache=True)
 def jit_cost(
-    z: Array, X: Array, BT: Array, z_init: Array, C: Array, prm: Array, scratch: Array
+    z: Array, X: Array, BT: Array, z_init: Array, C: Array, prm: Array, scratch: Array, G: Array
 ) -> float:
-    """L(z) of (7) with BT = B^T (N, N_q); X (N, 6) and scratch (16, N_q rounded up to a
-    multiple of 8, row 9 ones) are work arrays."""
+    """L(z) of (7) with BT = B^T (N, N_q), plus the guards G (K, 10) (none: the paper's L);
+    X (N, 6) and scratch (16, N_q rounded up to a multiple of 8, row 9 ones) are work
+    arrays."""
     g1, g2, g3, g4 = jit_terms(z, X, BT, z_init, C, prm, scratch)
-    return prm[_P_A1] * g1 + prm[_P_A2] * g2 + prm[_P_A3] * g3 + prm[_P_A4] * g4
+    cost = prm[_P_A1] * g1 + prm[_P_A2] * g2 + prm[_P_A3] * g3 + prm[_P_A4] * g4
+    if G.shape[0] > 0:
+        cost += guard_total(BT.shape[1], scratch, G)
+    return cost
 
 
 # --- Nelder-Mead (planner.optimizer_jit) ------------------------------------------------
@@ -684,8 +739,9 @@ def nelder_mead(
     C: Array,
     prm: Array,
     scratch: Array,
+    G: Array,
 ) -> tuple[Array, float, int, int, bool]:
-    """SciPy's Nelder-Mead on jit_cost(., X, BT, z_init, C, prm, scratch); returns
+    """SciPy's Nelder-Mead on jit_cost(., X, BT, z_init, C, prm, scratch, G); returns
     (x, fun, nfev, nit, converged). See :mod:`planner.optimizer_jit`; it lives here so that
     numba's cache, invalidated per defining file, never pairs it with a stale objective.
 
@@ -706,7 +762,7 @@ def nelder_mead(
         if nfev >= maxfev:
             break
         nfev += 1
-        fsim[k] = jit_cost(sim[k], X, BT, z_init, C, prm, scratch)
+        fsim[k] = jit_cost(sim[k], X, BT, z_init, C, prm, scratch, G)
     _sort_order(order, fsim)
     nit = 1
     converged = False
@@ -728,7 +784,7 @@ def nelder_mead(
         for k in range(n):
             xr[k] = (1 + rho) * xbar[k] - rho * worst[k]
         nfev += 1  # nfev < maxfev here
-        fxr = jit_cost(xr, X, BT, z_init, C, prm, scratch)
+        fxr = jit_cost(xr, X, BT, z_init, C, prm, scratch, G)
         spent = False
         shrink = False
         new_f = f_worst
@@ -739,7 +795,7 @@ def nelder_mead(
                 spent = True
             else:
                 nfev += 1
-                fxe = jit_cost(xe, X, BT, z_init, C, prm, scratch)
+                fxe = jit_cost(xe, X, BT, z_init, C, prm, scratch, G)
                 if fxe < fxr:
                     worst[:] = xe
                     new_f = fxe
@@ -756,7 +812,7 @@ def nelder_mead(
                 spent = True
             else:
                 nfev += 1
-                fxc = jit_cost(xc, X, BT, z_init, C, prm, scratch)
+                fxc = jit_cost(xc, X, BT, z_init, C, prm, scratch, G)
                 if fxc <= fxr:
                     worst[:] = xc
                     new_f = fxc
@@ -769,7 +825,7 @@ def nelder_mead(
                 spent = True
             else:
                 nfev += 1
-                fxcc = jit_cost(xc, X, BT, z_init, C, prm, scratch)
+                fxcc = jit_cost(xc, X, BT, z_init, C, prm, scratch, G)
                 if fxcc < f_worst:
                     worst[:] = xc
                     new_f = fxcc
@@ -786,7 +842,7 @@ def nelder_mead(
                     spent = True
                     break
                 nfev += 1
-                fsim[order[j]] = jit_cost(row, X, BT, z_init, C, prm, scratch)
+                fsim[order[j]] = jit_cost(row, X, BT, z_init, C, prm, scratch, G)
         if not spent:
             nit += 1
         _sort_order(order, fsim)
@@ -805,7 +861,13 @@ class JitCost(PathCoordinates):
     :class:`planner.cost_kernel.CostFunction` (``pack``, ``unpack``, ``poses``, ``terms``,
     call). ``args`` is the tuple of arrays the compiled functions take after z."""
 
-    def __init__(self, X_init: Array, contacts: Sequence[Contact], params: MethodParams) -> None:
+    def __init__(
+        self,
+        X_init: Array,
+        contacts: Sequence[Contact],
+        params: MethodParams,
+        guards: Array | None = None,
+    ) -> None:
         super().__init__(X_init, params)
         self.X = np.array(X_init, dtype=float, order="C")  # rows 0 and -1 stay fixed
         self.z_init = self.Z_init.ravel().copy()
@@ -826,7 +888,24 @@ class JitCost(PathCoordinates):
         self.scratch = np.zeros((_S_ROWS, -(-p.n_q // 8) * 8))
         self.scratch[9] = 1.0
         self.BT = np.ascontiguousarray(self.B.T)
-        self.args = (self.X, self.BT, self.z_init, self.C, self.prm, self.scratch)
+        self.contacts = list(contacts)
+        G = np.zeros((0, _G_COLS)) if guards is None else np.asarray(guards, dtype=float)
+        if G.ndim != 2 or G.shape[1] != _G_COLS or not np.isfinite(G).all():
+            raise PlannerError(f"guards must be finite (K, {_G_COLS}), got {G.shape}")
+        self.G = np.ascontiguousarray(G)
+        self.args = (self.X, self.BT, self.z_init, self.C, self.prm, self.scratch, self.G)
+        self._terms_args = self.args[:-1]
+
+    def with_guards(self, extra: Array) -> JitCost:
+        """The same objective with the guard rows ``extra`` (K, 10) added to its own."""
+        rows = np.vstack([self.G, np.asarray(extra, dtype=float).reshape(-1, _G_COLS)])
+        X_init = np.vstack([self.start, self.Z_init, self.goal])
+        return JitCost(X_init, self.contacts, self.params, rows)
+
+    def guard(self, z: Array) -> float:
+        """The guards' penalty alone at free variables z (0 when the path keeps clear)."""
+        jit_terms(self._z(z), *self._terms_args)
+        return float(guard_total(self.BT.shape[1], self.scratch, self.G))
 
     @staticmethod
     def _contact_array(contacts: list[Contact], p: MethodParams) -> Array:
@@ -859,7 +938,7 @@ class JitCost(PathCoordinates):
 
     def terms(self, z: Array) -> tuple[float, float, float, float]:
         """(G1, G2, G3, G4) at free variables z."""
-        g = jit_terms(self._z(z), *self.args)
+        g = jit_terms(self._z(z), *self._terms_args)
         return float(g[0]), float(g[1]), float(g[2]), float(g[3])
 
     def __call__(self, z: Array) -> float:
@@ -867,8 +946,14 @@ class JitCost(PathCoordinates):
         return float(jit_cost(self._z(z), *self.args))
 
 
-def build_jit_cost(X_init: Array, contacts: Sequence[Contact], params: MethodParams) -> JitCost:
+def build_jit_cost(
+    X_init: Array,
+    contacts: Sequence[Contact],
+    params: MethodParams,
+    guards: Array | None = None,
+) -> JitCost:
     """The compiled L(X, C) of (7) over the interior control points (see
     :func:`planner.cost_kernel.build_cost`; no ``g1_override``: the baseline's joint-space
-    G1 calls a Python IK and stays with the NumPy kernel)."""
-    return JitCost(X_init, contacts, params)
+    G1 calls a Python IK and stays with the NumPy kernel), plus ``guards`` (K, 10) rows of
+    :mod:`planner.guards` (None: none, the paper's cost exactly)."""
+    return JitCost(X_init, contacts, params, guards)

@@ -17,12 +17,13 @@ from typing import Any
 
 import numpy as np
 
+from planner.auto_params import auto_params, geom_extent_m, size_from_contacts
 from planner.contact import Contact
 from planner.dh_ik import DHArm, PathIK
 from planner.errors import PlannerError
 from planner.loop import LoopEvent, LoopState, run_correction_loop
 from planner.optimizer import make_optimizer
-from planner.params import MethodParams, preset
+from planner.params import AUTO, MethodParams, preset
 from planner.remote import (
     ExecutorLink,
     ExecutorRefusedError,
@@ -64,11 +65,34 @@ def validate_request(request: JobRequest) -> TaskSpec:
 
 
 def task_params(task: TaskSpec) -> MethodParams:
-    """The task's Table 1 preset with its overrides applied."""
+    """The task's preset with its overrides applied; ``auto`` sized by its held object."""
     try:
+        if task.params == AUTO:
+            return auto_params(held_size_m(task), **dict(task.param_overrides))
         return preset(task.params, **dict(task.param_overrides))
     except (PlannerError, TypeError) as exc:
         raise ValueError(f"task {task.name}: bad parameters: {exc}") from exc
+
+
+def held_size_m(task: TaskSpec) -> float | None:
+    """Bounding radius (m) of the task's held object about the TCP, None if it gives none."""
+    geoms = task.held_object or []
+    if not geoms:
+        return None
+    return max(geom_extent_m(g.type, g.size, g.pos) for g in geoms)
+
+
+def contact_params(task: TaskSpec) -> Callable[[list[Contact]], MethodParams] | None:
+    """For an ``auto`` task without a held object: parameters re-derived from the contacts'
+    lever arms at each correction (planner.auto_params); None otherwise."""
+    if task.params != AUTO or held_size_m(task) is not None:
+        return None
+    overrides = dict(task.param_overrides)
+
+    def derive(contacts: list[Contact]) -> MethodParams:
+        return auto_params(size_from_contacts(contacts), **overrides)
+
+    return derive
 
 
 def job_noise(request: JobRequest, task: TaskSpec) -> float:
@@ -88,7 +112,9 @@ def summarise(task: TaskSpec, request: JobRequest, run_id: str, state: LoopState
         "success": state.status == "reached",
         "status": state.status,
         "corrections": state.corrections,
-        "attempts": len(state.history),
+        "attempts": state.moved_attempts,
+        "replans": state.replans,
+        "refused": sum(1 for r in state.history if r.rejected),
         "iteration_seconds": seconds,
         "total_planning_seconds": float(sum(seconds)),
         "path_length_m": path_length(state.X),
@@ -96,6 +122,7 @@ def summarise(task: TaskSpec, request: JobRequest, run_id: str, state: LoopState
         "n_control_points": int(state.X.shape[0]),
         "distances_m": [float(r.distance_m) for r in state.history],
         "run_id": run_id,
+        **({"reason": state.reason} if state.reason else {}),
     }
 
 
@@ -146,7 +173,9 @@ class _Progress:
                 )
             elif rec.reached:
                 pass  # the final "reached" event carries the summary
-        elif ev.kind == "corrected":
+        elif ev.kind == "replanned":
+            self.event("replanned", state=ev.state, message=ev.detail)
+        elif ev.kind == "corrected" and rec.nfev is not None:
             self.event(
                 "corrected",
                 state=ev.state,
@@ -199,6 +228,7 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
             on_event=progress.on_loop,
             state=state,
             optimizer=guard,
+            params_for=contact_params(task),
         )
     except RunStoppedError as exc:
         ctx.store.set_status(ctx.run_id, "interrupted")
@@ -216,6 +246,7 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
         f"collision-free after {summary['corrections']} corrections"
         if result.reached
         else f"gave up after {summary['attempts']} attempts ({result.state.status})"
+        + (f": {result.state.reason}" if result.state.reason else "")
     )
     progress.event(
         "reached" if result.reached else "failed",

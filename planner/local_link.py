@@ -8,7 +8,7 @@ executor node does, so the same job code (``planner.job``) runs unchanged.
 from __future__ import annotations
 
 from bridge.executor import Executor
-from protocol.messages import Command, CommandReply, ExecutorInfo, Result, Trajectory
+from protocol.messages import CheckReply, Command, CommandReply, ExecutorInfo, Result, Trajectory
 
 
 class LocalLink:
@@ -44,6 +44,10 @@ class LocalLink:
     def command(self, command: Command, timeout_s: float) -> CommandReply | None:
         """Pass the command to the executor."""
         return self.executor.configure(command)
+
+    def check(self, trajectory: Trajectory, timeout_s: float) -> CheckReply | None:
+        """The executor's dry run (None when it offers none)."""
+        return self.executor.check(trajectory)
 
     def info(self, timeout_s: float) -> ExecutorInfo | None:
         """The executor's info."""

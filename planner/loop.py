@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Literal, NamedTuple, Protocol
 
 import numpy as np
@@ -27,8 +27,17 @@ from numpy.typing import NDArray
 
 from planner.baseline import IK
 from planner.contact import Contact, contacts_from_json, contacts_to_json
-from planner.correction import METHODS, correct
+from planner.correction import METHODS, CorrectionReport, correct
 from planner.errors import PlannerError
+from planner.explore import (
+    MAX_MODE,
+    MIN_TURN_RAD,
+    SIMILAR_COS,
+    explored_contacts,
+    rotation_change,
+    should_reverse,
+)
+from planner.guards import AvoidSet
 from planner.optimizer import Optimizer
 from planner.params import MethodParams
 
@@ -37,8 +46,10 @@ Status = Literal["running", "reached", "gave_up", "failed"]
 Phase = Literal["follow", "correct"]
 
 __all__ = [
+    "MAX_REPLANS",
     "AttemptRecord",
     "FollowOutcome",
+    "Infeasible",
     "LoopEvent",
     "LoopResult",
     "LoopState",
@@ -47,22 +58,47 @@ __all__ = [
 ]
 
 
+class Infeasible(NamedTuple):
+    """An executor's refusal of a path before motion: the failing sample's ``pose`` (6,)
+    (base frame, rotation relative to R_ref), its index, the check ``kind`` (``ik``,
+    ``singularity``, ``joint_limit``, ``workspace``, ``speed``, ``invalid``) and the reason."""
+
+    pose: Array
+    sample: int
+    kind: str
+    reason: str
+
+
 class FollowOutcome(NamedTuple):
     """Result of following one path: reached the goal, or stopped on ``contact``.
 
-    ``distance_m``: length of the position path actually travelled (m). Neither reached nor
-    a contact means the executor refused or faulted; the loop then stops as "failed".
+    ``distance_m``: length of the position path actually travelled (m). ``refused``: the
+    executor rejected the path before moving, with what it said (the loop re-plans). None of
+    the three means the executor faulted; the loop then stops as "failed".
     """
 
     reached: bool
     contact: Contact | None
     distance_m: float
+    refused: Infeasible | None = None
 
 
 class PathFollower(Protocol):
-    """Anything that can execute control points X (N, 6) and say what happened."""
+    """Anything that can execute control points X (N, 6) and say what happened.
+
+    A follower may also offer ``check(X, attempt) -> Infeasible | None``, a dry run of the
+    executor's pre-motion validation (the protocol's ``check``); the loop then checks every
+    corrected path before following it.
+    """
 
     def follow(self, X: Array, attempt: int) -> FollowOutcome: ...
+
+
+Checker = Callable[[Array, int], "Infeasible | None"]
+
+MAX_REPLANS = 5
+"""Re-plans allowed per correction before the run ends as "failed" (re-plans are neither
+attempts nor corrections)."""
 
 
 @dataclass
@@ -81,6 +117,10 @@ class AttemptRecord:
     inserted: bool = False
     insert_index: int | None = None
     e_max: float | None = None
+    rejected: bool = False
+    """The executor refused this path before moving (not counted as an attempt)."""
+    replans: int = 0
+    """Re-plans made for the correction after this follow."""
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready mapping."""
@@ -90,7 +130,8 @@ class AttemptRecord:
 @dataclass
 class LoopState:
     """Everything the loop needs to continue: control points, taught points (grown by
-    insertion), contact history, the next attempt number, the per-attempt history."""
+    insertion), contact history, the next attempt number, the per-attempt history, and what
+    re-planning learnt (refused poses, each contact's rotation-exploration axis mode)."""
 
     X: Array
     X_init: Array
@@ -100,6 +141,13 @@ class LoopState:
     status: Status = "running"
     phase: Phase = "follow"  # "correct": a contact is recorded but not yet corrected for
     method: str = "proposed"
+    avoid: AvoidSet = field(default_factory=AvoidSet)
+    axis_modes: list[int] = field(default_factory=list)
+    replans: int = 0
+    reason: str = ""
+    """Why the run failed, when it did."""
+    X_moved: Array | None = None
+    """The last path the arm actually moved along (a refused path falls back to it)."""
 
     @classmethod
     def start(cls, X_init: Array, method: str = "proposed") -> LoopState:
@@ -116,6 +164,11 @@ class LoopState:
         """Optimisations performed so far."""
         return sum(1 for r in self.history if r.nfev is not None)
 
+    @property
+    def moved_attempts(self) -> int:
+        """Follows in which the arm moved (refused paths excluded)."""
+        return sum(1 for r in self.history if not r.rejected)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready mapping."""
         return {
@@ -127,11 +180,17 @@ class LoopState:
             "status": self.status,
             "phase": self.phase,
             "method": self.method,
+            "avoid": self.avoid.to_list(),
+            "axis_modes": list(self.axis_modes),
+            "replans": self.replans,
+            "reason": self.reason,
+            "X_moved": None if self.X_moved is None else self.X_moved.tolist(),
         }
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> LoopState:
-        """Inverse of :meth:`to_dict`."""
+        """Inverse of :meth:`to_dict` (states stored before re-planning existed load too)."""
+        moved = data.get("X_moved")
         return cls(
             X=np.array(data["X"], dtype=float),
             X_init=np.array(data["X_init"], dtype=float),
@@ -141,6 +200,11 @@ class LoopState:
             status=data["status"],
             phase=data["phase"],
             method=data["method"],
+            avoid=AvoidSet.from_list(data.get("avoid")),
+            axis_modes=[int(m) for m in data.get("axis_modes", [])],
+            replans=int(data.get("replans", 0)),
+            reason=str(data.get("reason", "")),
+            X_moved=None if moved is None else np.array(moved, dtype=float),
         )
 
     def to_json(self) -> str:
@@ -154,11 +218,13 @@ class LoopState:
 
 
 class LoopEvent(NamedTuple):
-    """Emitted after each step: kind is "followed", "corrected" or "finished"."""
+    """Emitted after each step: kind is "followed", "replanned", "corrected" or "finished"
+    (``detail``: a human line for "replanned")."""
 
     kind: str
     state: LoopState
     record: AttemptRecord | None
+    detail: str = ""
 
 
 class LoopResult(NamedTuple):
@@ -180,21 +246,28 @@ def run_correction_loop(
     on_event: Callable[[LoopEvent], None] | None = None,
     state: LoopState | None = None,
     optimizer: Optimizer | None = None,
+    max_replans: int = MAX_REPLANS,
+    params_for: Callable[[list[Contact]], MethodParams] | None = None,
 ) -> LoopResult:
     """Run (or resume, from ``state``) the loop until reached, failed or out of attempts.
 
     ``X_init`` (N, 6): the taught control points, base frame. When resuming, ``X_init``
-    and ``method`` are taken from ``state``. ``max_attempts``: the number of follows allowed
-    in all; a contact on the last one is still corrected for, so that ``corrections`` always
-    equals the number of contacts.
+    and ``method`` are taken from ``state``. ``max_attempts``: the number of follows that
+    moved the arm allowed in all; a contact on the last one is still corrected for, so that
+    ``corrections`` always equals the number of contacts. When the follower offers
+    ``check`` (or the executor refuses a path), corrected paths the executor cannot execute
+    are re-planned, at most ``max_replans`` times per correction (:func:`_replan`).
+    ``params_for(contacts)``: parameters derived from the contact history (the ``auto``
+    preset), else ``params`` throughout.
     """
     if max_attempts < 1:
         raise PlannerError(f"max_attempts must be >= 1, got {max_attempts}")
     st = state if state is not None else LoopState.start(X_init, method)
     emit = on_event if on_event is not None else (lambda _e: None)
+    checker: Checker | None = getattr(follower, "check", None)
     while st.status == "running":
         if st.phase == "follow":
-            if st.attempt > max_attempts:
+            if st.moved_attempts >= max_attempts:
                 st.status = "gave_up"
                 break
             out = follower.follow(st.X.copy(), st.attempt)
@@ -204,20 +277,32 @@ def run_correction_loop(
                 contact=out.contact is not None,
                 distance_m=float(out.distance_m),
                 n_ctrl=int(st.X.shape[0]),
+                rejected=out.refused is not None,
             )
             st.history.append(rec)
-            if out.reached:
+            if out.refused is not None:
+                _on_refused(st, out.refused, max_replans)
+            elif out.reached:
                 st.status = "reached"
             elif out.contact is None:
                 st.status = "failed"
+                st.reason = "the executor faulted"
             else:
+                st.X_moved = st.X.copy()
                 st.contacts.append(out.contact)
+                st.axis_modes.append(st.axis_modes[-1] if st.axis_modes else 0)
+                if method_explores(st) and should_reverse(st.contacts, st.axis_modes):
+                    _next_mode(st, len(st.contacts) - 1, group=True)
                 st.phase = "correct"
             emit(LoopEvent("followed", st, rec))
             continue
-        # phase == "correct": the last record is the follow that produced the contact.
-        rep = correct(st.X, st.X_init, st.contacts, params, st.method, ik, optimizer)
+        prm = params_for(st.contacts) if params_for is not None else params
+        rep = _replan(st, prm, ik, optimizer, checker, max_replans, emit)
         rec = st.history[-1]
+        if rep is None:
+            st.status = "failed"
+            emit(LoopEvent("corrected", st, rec))
+            break
         rec.cost_before, rec.cost_after = rep.cost_before, rep.cost_after
         rec.nfev, rec.seconds = rep.nfev, rep.seconds
         rec.inserted, rec.insert_index, rec.e_max = rep.inserted, rep.insert_index, rep.e_max
@@ -226,4 +311,123 @@ def run_correction_loop(
         st.attempt += 1
         emit(LoopEvent("corrected", st, rec))
     emit(LoopEvent("finished", st, st.history[-1] if st.history else None))
-    return LoopResult(st, st.status == "reached", st.corrections, len(st.history))
+    return LoopResult(st, st.status == "reached", st.corrections, st.moved_attempts)
+
+
+def method_explores(st: LoopState) -> bool:
+    """Rotation exploration applies to the proposed method (the baseline has no moment)."""
+    return st.method == "proposed"
+
+
+def _next_mode(st: LoopState, index: int, *, group: bool) -> bool:
+    """Move contact ``index`` (and, with ``group``, the run of similar contacts before it) to
+    the next axis mode; False when it has tried them all."""
+    mode = st.axis_modes[index]
+    if mode >= MAX_MODE:
+        return False
+    new = mode + 1
+    st.axis_modes[index] = new
+    if group:
+        k = index - 1
+        while k >= 0 and st.axis_modes[k] == mode and _similar(st.contacts[k], st.contacts[k + 1]):
+            st.axis_modes[k] = new
+            k -= 1
+    return True
+
+
+def _similar(a: Contact, b: Contact) -> bool:
+    na, nb = np.linalg.norm(a.moment), np.linalg.norm(b.moment)
+    if na < 1e-9 or nb < 1e-9:
+        return False
+    return float(a.moment @ b.moment / (na * nb)) > SIMILAR_COS
+
+
+def _on_refused(st: LoopState, refused: Infeasible, max_replans: int) -> None:
+    """A path refused before motion: learn its failing pose and re-plan from the last path
+    that moved (or end the run when this correction has used up its re-plans)."""
+    st.avoid.add(refused.pose)
+    st.replans += 1
+    st.attempt += 1  # a trajectory id is spent even when the path never moved
+    prev = st.history[-2] if len(st.history) >= 2 else None
+    used = (prev.replans if prev is not None else 0) + 1
+    if prev is not None:
+        prev.replans = used
+    if used > max_replans or (st.X_moved is None and not st.contacts):
+        st.status = "failed"
+        st.reason = f"executor refused the path ({refused.kind}): {refused.reason}"
+        return
+    if st.X_moved is not None:
+        st.X = st.X_moved.copy()
+    st.phase = "correct"
+
+
+def _replan(
+    st: LoopState,
+    params: MethodParams,
+    ik: IK | None,
+    optimizer: Optimizer | None,
+    checker: Checker | None,
+    max_replans: int,
+    emit: Callable[[LoopEvent], None],
+) -> CorrectionReport | None:
+    """Correct ``st.X`` against the contacts, then, while the executor would refuse the
+    result, learn from the refusal and correct again (docs/method.md §9):
+
+    1. every refusal adds its failing pose to the avoided set (planner.guards);
+    2. when the refused correction had turned the object, the latest contact's rotation is
+       explored (planner.explore: the other sense, then other axes);
+    3. the last two re-plans, if still needed, shorten the step instead: the path moved only
+       half, then a quarter of the way from the path that last moved to the optimum.
+
+    Returns the report of the accepted path, or None (``st.reason`` says why) when
+    ``max_replans`` re-plans found nothing the executor accepts.
+    """
+    base = st.X.copy()
+    rec = st.history[-1]
+
+    def run_correct(insertion: bool = True) -> CorrectionReport:
+        contacts = explored_contacts(st.contacts, st.axis_modes)
+        return correct(
+            base, st.X_init, contacts, params, st.method, ik, optimizer,
+            guards=st.avoid.array(), insertion=insertion,
+        )  # fmt: skip
+
+    rep = run_correct()
+    if checker is None:
+        return rep
+    n = rec.replans
+    while True:
+        bad = checker(rep.X, st.attempt + 1)
+        if bad is None:
+            return rep
+        if n >= max_replans:
+            st.reason = (
+                f"no executable correction after {n} re-plans; last refusal "
+                f"({bad.kind}) at sample {bad.sample}: {bad.reason}"
+            )
+            return None
+        n += 1
+        st.replans += 1
+        rec.replans = n
+        st.avoid.add(bad.pose)
+        turned = rotation_change(base, rep.X_opt) >= MIN_TURN_RAD
+        explored = (
+            turned
+            and method_explores(st)
+            and st.contacts
+            and _next_mode(st, len(st.contacts) - 1, group=False)
+        )
+        emit(
+            LoopEvent(
+                "replanned", st, rec,
+                f"re-plan {n}/{max_replans}: executor would refuse ({bad.kind}) at sample "
+                f"{bad.sample}" + (", trying another rotation" if explored else ""),
+            )
+        )  # fmt: skip
+        if n <= max_replans - 2 or rep.X_opt.shape != base.shape:
+            rep = run_correct()
+            continue
+        # Shorten the step from the path that moved towards this optimum (no insertion).
+        share = 0.5 ** (n - (max_replans - 2))
+        X_step = base + share * (rep.X_opt - base)
+        rep = replace(rep, X=X_step, X_init=st.X_init.copy(), X_opt=X_step, inserted=False)

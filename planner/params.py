@@ -20,7 +20,7 @@ from typing import Any, Literal
 
 from planner.errors import PlannerError
 
-__all__ = ["PRESETS", "MethodParams", "preset", "preset_names"]
+__all__ = ["AUTO", "PRESETS", "MethodParams", "preset", "preset_names"]
 
 SimplexKind = Literal["per_kind", "matlab"]
 OptimizerKind = Literal["jit", "scipy", "lean"]
@@ -145,13 +145,22 @@ PRESETS: dict[str, MethodParams] = {
 }  # fmt: skip
 
 
+AUTO = "auto"
+"""The preset for any other task: widths from the held object's size (planner.auto_params)."""
+
+
 def preset_names() -> list[str]:
-    """Names of the Table 1 presets."""
-    return sorted(PRESETS)
+    """Names of the presets: Table 1's three and ``auto``."""
+    return sorted([*PRESETS, AUTO])
 
 
 def preset(name: str, **overrides: Any) -> MethodParams:
-    """Table 1 preset ``name`` with optional field overrides."""
+    """Preset ``name`` with optional field overrides (``auto`` at the default object size;
+    a job derives it from the task's held object, planner.job.task_params)."""
+    if name == AUTO:
+        from planner.auto_params import auto_params
+
+        return auto_params(None, **overrides)
     try:
         base = PRESETS[name]
     except KeyError:

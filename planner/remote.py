@@ -27,10 +27,10 @@ from numpy.typing import NDArray
 
 from planner.contact import Contact
 from planner.errors import PlannerError
-from planner.loop import FollowOutcome
+from planner.loop import FollowOutcome, Infeasible
 from planner.spline import sample_for_execution
 from planner.store import RunStore
-from protocol.messages import Command, CommandReply, ExecutorInfo, Result, Trajectory
+from protocol.messages import CheckReply, Command, CommandReply, ExecutorInfo, Result, Trajectory
 
 Array = NDArray[np.float64]
 
@@ -55,6 +55,9 @@ class ExecutorLink(Protocol):
 
     def info(self, timeout_s: float) -> ExecutorInfo | None:
         """The executor's info, or None when nobody answered in time."""
+
+    def check(self, trajectory: Trajectory, timeout_s: float) -> CheckReply | None:
+        """The executor's dry-run verdict, or None (no answer, or no dry run offered)."""
 
 
 TRANSIENT_REJECTIONS = ("busy", "no planner heartbeat")
@@ -88,8 +91,9 @@ def trajectory_id(run_id: str, attempt: int) -> str:
     return f"{run_id}-a{attempt:03d}"
 
 
-def result_to_report(result: Result) -> FollowOutcome:
-    """Map an executor result to the loop's outcome; rejections and faults raise."""
+def result_to_report(result: Result, refused: Infeasible | None = None) -> FollowOutcome:
+    """Map an executor result to the loop's outcome; a rejection becomes ``refused`` (the
+    given one, or one without a known sample), and faults raise."""
     if result.outcome == "reached":
         return FollowOutcome(True, None, result.distance_m)
     if result.outcome == "contact":
@@ -101,8 +105,18 @@ def result_to_report(result: Result) -> FollowOutcome:
             joint_positions=np.array(c.joint_positions),
         )
         return FollowOutcome(False, contact, result.distance_m)
+    if result.outcome == "rejected" and refused is not None:
+        return FollowOutcome(False, None, 0.0, refused)
     what = f"executor {result.outcome} attempt {result.attempt}"
     raise ExecutorRefusedError(f"{what}: {result.reason}")
+
+
+def refusal(reply: CheckReply) -> Infeasible | None:
+    """The loop's view of a failed dry run (None when it passed)."""
+    if reply.ok or reply.pose is None or reply.sample_index is None:
+        return None
+    return Infeasible(np.asarray(reply.pose, dtype=float), reply.sample_index,
+                      reply.reason_kind or "invalid", reply.reason)  # fmt: skip
 
 
 class RemoteFollower:
@@ -139,6 +153,7 @@ class RemoteFollower:
         self._configured = False
         self._seq = 0
         self._attempt = 0
+        self._can_check: bool | None = None
 
     def _say(self, event: str, message: str) -> None:
         self.notify(event, message, self._attempt)
@@ -162,9 +177,10 @@ class RemoteFollower:
     def configure(self) -> None:
         """Load this run's scene, seed and noise on a simulator; a real arm needs nothing."""
         self._configured = True
+        info = self.link.info(timeout_s=2.0)
+        self._can_check = info is not None and "check" in info.features
         if self.scene is None:
             return
-        info = self.link.info(timeout_s=2.0)
         if info is None or "reset_scene" not in info.features:
             return
         reply = self.link.command(
@@ -207,22 +223,54 @@ class RemoteFollower:
             contact_force_threshold_n=self.threshold_n,
         )
 
+    def check(self, X: Array, attempt: int) -> Infeasible | None:
+        """Dry run of attempt ``attempt``'s trajectory on the executor (protocol ``check``):
+        why it would refuse it, or None (it would accept it, or offers no dry run)."""
+        if self._can_check is None:
+            self.wait_for_executor()
+        if not self._can_check:
+            return None
+        traj = self.build_trajectory(X, attempt)
+        reply = self.link.check(traj, timeout_s=30.0)
+        if reply is None:
+            self._say("info", "executor did not answer the dry run; sending unchecked")
+            return None
+        bad = refusal(reply)
+        if bad is not None:
+            self._say("info", f"dry run of attempt {attempt} refused ({bad.kind}): {bad.reason}")
+        return bad
+
+    def _refusal_of(self, traj: Trajectory, result: Result) -> Infeasible | None:
+        """What the loop learns from a rejected trajectory: the dry run's failing sample when
+        the executor offers one, else the middle sample (the refusal names no place)."""
+        if result.outcome != "rejected":
+            return None
+        if self._can_check:
+            reply = self.link.check(traj, timeout_s=30.0)
+            if reply is not None and not reply.ok:
+                return refusal(reply)
+        mid = len(traj.poses) // 2
+        return Infeasible(np.asarray(traj.poses[mid], dtype=float), mid, "invalid", result.reason)
+
     def follow(self, X: Array, attempt: int) -> FollowOutcome:
         """Run attempt ``attempt`` along the spline through ``X``; record everything first."""
         tid = trajectory_id(self.run_id, attempt)
         self._attempt = attempt
         self._say("attempt_started", f"attempt {attempt}")
         stored = self.store.get_result(tid)
+        traj = self.build_trajectory(X, attempt)
         if stored is not None:
             self._say("info", f"attempt {attempt}: result replayed from the run store")
-            return result_to_report(Result.model_validate(stored))
-        traj = self.build_trajectory(X, attempt)
+            replayed = Result.model_validate(stored)
+            return result_to_report(replayed, self._refusal_of(traj, replayed))
         self.store.record_trajectory(self.run_id, attempt, tid, traj.model_dump(mode="json"))
         result = self._send_until_answered(traj)
         self.store.record_result(
             self.run_id, attempt, tid, result.outcome, result.model_dump(mode="json")
         )
-        return result_to_report(result)
+        if result.outcome == "rejected":
+            self._say("info", f"executor refused attempt {attempt} before moving: {result.reason}")
+        return result_to_report(result, self._refusal_of(traj, result))
 
     def _send_until_answered(self, traj: Trajectory) -> Result:
         faults = 0

@@ -48,6 +48,18 @@ class Workspace:
         below = np.maximum(0.0, (self.z_min_m + self.margin_m) - positions[:, 2])
         return out_reach + below
 
+    def guard_rows(self) -> Array:
+        """The workspace as compiled-objective guards (planner.guards): reach and floor, shrunk
+        by the margin, ``PENALTY_PER_M`` per metre of violation per evaluation pose."""
+        from planner.guards import floor_row, reach_row
+
+        return np.vstack(
+            [
+                reach_row(np.asarray(self.center), self.radius_m - self.margin_m, PENALTY_PER_M),
+                floor_row(self.z_min_m + self.margin_m, PENALTY_PER_M),
+            ]
+        )
+
     def path_violation(self, X: Array, n_samples: int = 201) -> float:
         """Summed violation (m) of the spline through control points X (N, 6)."""
         p = basis(X.shape[0], n_samples) @ X[:, :3]  # (n_samples, 3)
@@ -95,6 +107,12 @@ class WorkspaceGuard:
         if self.workspace.path_violation(unpack(res.x)) == 0.0:
             return res
         self.engaged += 1
+        with_guards = getattr(fun, "with_guards", None)
+        if with_guards is not None:
+            # The compiled objective takes the same penalty as guard rows: no Python per call.
+            guarded_fun = with_guards(self.workspace.guard_rows())
+            again = inner.minimize(guarded_fun, simplex, maxfev=maxfev, fatol=fatol, xatol=xatol)
+            return again._replace(fun=float(fun(again.x)), nfev=res.nfev + again.nfev)
 
         def guarded(z: Array) -> float:
             return float(fun(z)) + PENALTY_PER_M * self.workspace.path_violation(unpack(z), 101)

@@ -3,6 +3,10 @@
 Results arrive on Zenoh's threads; the callback only decodes and files them by trajectory id
 under a condition variable, and ``wait_result`` runs on the planner's worker thread. Malformed
 results are logged with the reason and dropped; the run goes on.
+
+Memory is bounded whatever arrives on the result key: a result is kept only for a trajectory
+id this link sent (the last ``MAX_EXPECTED`` ids), at most ``MAX_RESULTS`` of them (the oldest
+go first); a result for any other id (forged, or for another planner) is counted and dropped.
 """
 
 from __future__ import annotations
@@ -10,6 +14,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from collections import OrderedDict
 
 import zenoh
 
@@ -17,10 +22,15 @@ from protocol import keys
 from protocol.codec import decode
 from protocol.errors import ProtocolError
 from protocol.liveliness import PeerWatcher
-from protocol.messages import Command, CommandReply, ExecutorInfo, Result, Trajectory
+from protocol.messages import CheckReply, Command, CommandReply, ExecutorInfo, Result, Trajectory
 from protocol.node import Outbox, Sequencer, query_one, reliable_publisher
 
 log = logging.getLogger(__name__)
+
+MAX_RESULTS = 64
+"""Results kept at most (one run waits on one at a time; the rest is recent history)."""
+MAX_EXPECTED = 256
+"""Trajectory ids sent whose result is still accepted (a run has at most a few dozen)."""
 
 
 class ZenohExecutorLink:
@@ -31,10 +41,13 @@ class ZenohExecutorLink:
         self.cell = cell
         sequencer = Sequencer(sender)
         self._out = Outbox(reliable_publisher(session, keys.trajectory(cell)), sequencer)
-        self._results: dict[str, Result] = {}
+        self._results: OrderedDict[str, Result] = OrderedDict()
+        self._expected: OrderedDict[str, None] = OrderedDict()
         self._cond = threading.Condition()
         self.malformed = 0
         """Result payloads dropped because they did not decode."""
+        self.unexpected = 0
+        """Results dropped because their trajectory id was not sent by this link."""
         self.watcher = PeerWatcher(session, cell, "executor")
         self._sub = session.declare_subscriber(keys.result(cell), self._on_result)
 
@@ -45,14 +58,44 @@ class ZenohExecutorLink:
             self.malformed += 1
             log.warning("ignoring malformed result on %s: %s", sample.key_expr, exc)
             return
+        self.file_result(result)
+
+    def file_result(self, result: Result) -> bool:
+        """Keep ``result`` for its waiter if its trajectory was sent here; False if dropped."""
+        tid = result.trajectory_id
         with self._cond:
+            if tid not in self._expected:
+                self.unexpected += 1
+                if self.unexpected in (1, 10, 100) or self.unexpected % 1000 == 0:
+                    log.warning(
+                        "dropping result for %s: no trajectory with that id was sent "
+                        "(%d such results so far)",
+                        tid,
+                        self.unexpected,
+                    )
+                return False
             # First result per id wins: results are idempotent by trajectory id.
-            self._results.setdefault(result.trajectory_id, result)
+            if tid not in self._results:
+                self._results[tid] = result
+                while len(self._results) > MAX_RESULTS:
+                    self._results.popitem(last=False)
             self._cond.notify_all()
+            return True
 
     def send_trajectory(self, trajectory: Trajectory) -> None:
-        """Publish ``trajectory`` (reliable, blocking under congestion)."""
+        """Publish ``trajectory`` (reliable, blocking under congestion); expect its result."""
+        with self._cond:
+            self._expected[trajectory.trajectory_id] = None
+            self._expected.move_to_end(trajectory.trajectory_id)
+            while len(self._expected) > MAX_EXPECTED:
+                self._expected.popitem(last=False)
         self._out.put(trajectory)
+
+    @property
+    def cached_results(self) -> int:
+        """How many results are held (at most ``MAX_RESULTS``)."""
+        with self._cond:
+            return len(self._results)
 
     def wait_result(self, trajectory_id: str, timeout_s: float) -> Result | None:
         """The result for ``trajectory_id`` if it arrives within ``timeout_s`` s, else None."""
@@ -95,6 +138,19 @@ class ZenohExecutorLink:
             return None
         assert isinstance(info, ExecutorInfo)
         return info
+
+    def check(self, trajectory: Trajectory, timeout_s: float) -> CheckReply | None:
+        """The executor's dry-run verdict on ``trajectory`` (protocol ``check``), or None when
+        it did not answer in time or answered with an error (no dry run offered)."""
+        try:
+            reply = query_one(
+                self.session, keys.check(self.cell), trajectory, CheckReply, timeout_s
+            )
+        except TimeoutError as exc:
+            log.warning("check of %s: %s", trajectory.trajectory_id, exc)
+            return None
+        assert isinstance(reply, CheckReply)
+        return reply
 
     def close(self) -> None:
         """Undeclare the subscriber, the publisher and the watcher."""

@@ -470,6 +470,7 @@ JobEventKind = Literal[
     "attempt_started",
     "contact",
     "corrected",
+    "replanned",
     "reached",
     "failed",
     "error",

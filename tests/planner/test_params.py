@@ -12,7 +12,8 @@ from planner.params import MethodParams, preset, preset_names
 
 def test_presets_hold_table_1() -> None:
     """The three presets carry Table 1's values (spot checks of what differs per task)."""
-    assert preset_names() == ["part_box_unloading", "part_extraction", "yarn_cone_removal"]
+    names = ["auto", "part_box_unloading", "part_extraction", "yarn_cone_removal"]
+    assert preset_names() == names
     a, b, c = (preset(n) for n in ("part_box_unloading", "yarn_cone_removal", "part_extraction"))
     assert a.alpha == (1, 1, 2, 2) and b.alpha == (1, 30, 30, 10) and c.alpha == (1, 10, 10, 5)
     assert (a.sigma_p, b.sigma_p, c.sigma_p) == (0.5, 0.05, 0.05)

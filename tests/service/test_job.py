@@ -133,17 +133,17 @@ def test_report_plots_a_stored_run(tmp_path: Path) -> None:
 
 
 def test_refused_run_ends_with_a_summary_that_says_why(tmp_path: Path) -> None:
-    """A run whose trajectory the executor refuses ends in an error event with a full summary."""
+    """A run whose taught path the executor refuses (nothing moved, nothing to correct from)
+    ends failed, with a full summary that says why."""
     executor = KinematicMockExecutor(boxes=[_wall()], workspace=((0, 0, 0), (0.1, 0.1, 0.1)))
     events: list[JobEvent] = []
     with RunStore(tmp_path / "s.sqlite3") as store:
-        assert run_job(_job(tmp_path, store, LocalLink(executor), events)) is None
-        assert store.get_run("run1").status == "error"
+        summary = run_job(_job(tmp_path, store, LocalLink(executor), events))
+        assert store.get_run("run1").status == "failed"
     last = events[-1]
-    assert last.event == "error" and "outside" in last.message
-    assert last.summary is not None
-    assert last.summary["success"] is False and "outside" in last.summary["error"]
-    assert {"corrections", "attempts", "path_length_m", "initial_path_length_m"} <= set(
-        last.summary
-    )
+    assert last.event == "failed" and "outside" in last.message
+    assert summary is not None and last.summary == summary
+    assert summary["success"] is False and "outside" in summary["reason"]
+    assert summary["refused"] == 1 and summary["attempts"] == 0
+    assert {"corrections", "attempts", "path_length_m", "initial_path_length_m"} <= set(summary)
     assert executor.executions == 0  # refused before any motion

@@ -1,0 +1,87 @@
+"""The ``auto`` preset: method parameters for a cell nobody tuned (ours, docs/method.md §10).
+
+Table 1 gives three hand-picked sets, one per paper task. The widths in them are lengths of
+the cell: how far across the force a contact's cost reaches (sigma_p), how far along it the
+path must move to clear it (gamma_p, beta_p), how near the contact h^p counts as "in the
+vicinity" (b_p), which control points a contact concerns (d_r). For a new task they follow
+from one length, the held object's size L (its bounding radius about the TCP, m):
+
+    sigma_p = clip(0.35 L, 0.03, 0.15)     gamma_p = beta_p = clip(0.5 L, 0.05, 0.10)
+    b_p     = clip(0.4 L, 0.04, 0.10)      d_r     = clip(L, 0.05, 0.30)
+
+so a contact's cost is about as wide as the object that touched (a wide cost on a small part
+sends the path far away; the paper's part box used 0.5 m), the path clears a contact by about
+half the object, and a contact concerns the control points within one object length. The
+weights are Table 1(c)'s (part extraction: orientation on, moderate shape terms) with the
+orientation weight of W at Table 1(b)'s 0.5, between the two tasks that turn the object.
+
+L comes from the task's ``held_object`` when it is given; a hardware cell may give none,
+and then L is estimated from the contacts themselves: the median lever arm |n| / |f| of the
+contacts with a force (the moment about the TCP is r x f, so |n| / |f| is the distance from
+the TCP to the force's line of action, at most the object's reach). Before any contact, and
+without either, L = 0.10 m.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from planner.contact import Contact
+from planner.params import MethodParams
+
+__all__ = ["DEFAULT_SIZE_M", "auto_params", "geom_extent_m", "size_from_contacts"]
+
+DEFAULT_SIZE_M = 0.10
+FORCE_EPS_N = 1e-6
+
+
+def geom_extent_m(geom_type: str, size: Sequence[float], pos: Sequence[float]) -> float:
+    """Bounding radius about the TCP (m) of one held primitive (MuJoCo sizes: box half-sizes,
+    cylinder/capsule radius and half-length, sphere radius) at offset ``pos`` (m)."""
+    s = np.asarray(size, dtype=float)
+    if geom_type == "box":
+        r = float(np.linalg.norm(s))
+    elif geom_type in ("cylinder", "capsule"):
+        r = float(np.hypot(s[0], s[1])) + (float(s[0]) if geom_type == "capsule" else 0.0)
+    else:
+        r = float(s[0])
+    return float(np.linalg.norm(np.asarray(pos, dtype=float))) + r
+
+
+def size_from_contacts(contacts: Sequence[Contact]) -> float | None:
+    """Median lever arm |n| / |f| (m) of the contacts with a force, or None without any."""
+    arms = [
+        float(np.linalg.norm(c.moment) / np.linalg.norm(c.force))
+        for c in contacts
+        if np.linalg.norm(c.force) > FORCE_EPS_N
+    ]
+    return float(np.median(arms)) if arms else None
+
+
+def auto_params(size_m: float | None, **overrides: Any) -> MethodParams:
+    """The ``auto`` parameters for a held object of bounding radius ``size_m`` (m; None:
+    DEFAULT_SIZE_M), with field overrides applied (module docstring)."""
+    L = DEFAULT_SIZE_M if size_m is None or not np.isfinite(size_m) or size_m <= 0 else size_m
+    clear = float(np.clip(0.5 * L, 0.05, 0.10))
+    base = MethodParams(
+        alpha=(1, 10, 10, 5),
+        beta_p=clear,
+        gamma_p=clear,
+        sigma_p=float(np.clip(0.35 * L, 0.03, 0.15)),
+        a_v=5.0,
+        b_v=np.pi / 12,
+        a_psi=20.0,
+        b_psi=0.1,
+        a_p=10.0,
+        b_p=float(np.clip(0.4 * L, 0.04, 0.10)),
+        w1_p=1.0,
+        w1_o=1.0,
+        w_p=20.0,
+        w_o=0.5,
+        d_r=float(np.clip(L, 0.05, 0.30)),
+        d_g=0.01,
+    )
+    return base.replace(**overrides) if overrides else base

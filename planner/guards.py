@@ -1,0 +1,144 @@
+"""Penalties of ours outside the paper's cost: poses the executor refused, and its workspace.
+
+A guard is one row of the array the compiled objective takes (``planner.cost_jit.
+guard_total``), so the optimiser sees it at no Python cost:
+
+* **avoid** a pose the executor refused (its dry-run ``check`` or a ``rejected`` Result named
+  the failing sample): ``w (1 - d^2)^2`` per evaluation pose inside the ellipsoid
+  ``d^2 = |p - p_a|^2 / r_p^2 + |r - r_a|^2 / r_o^2 < 1`` (positions m, rotation vectors rad,
+  base frame / relative to R_ref as the path's poses);
+* **reach**: ``w`` times the distance (m) an evaluation pose lies beyond a sphere;
+* **floor**: ``w`` times the depth (m) an evaluation pose lies below a height.
+
+Every guard is zero where the path keeps clear of it, so a correction whose optimum clears
+them all is exactly the paper's. :func:`guard_penalty` is the NumPy reference of the same sum.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from planner.cost_jit import _G_COLS, GUARD_AVOID, GUARD_FLOOR, GUARD_REACH
+from planner.errors import PlannerError
+
+Array = NDArray[np.float64]
+
+__all__ = [
+    "AVOID_GROWTH",
+    "AVOID_WEIGHT",
+    "GUARD_COLS",
+    "AvoidSet",
+    "avoid_row",
+    "floor_row",
+    "guard_penalty",
+    "no_guards",
+    "reach_row",
+]
+
+GUARD_COLS = _G_COLS
+AVOID_WEIGHT = 100.0
+"""Penalty per evaluation pose at an avoided pose's centre: above the whole G1 of a path
+(at most N_q = 101 times alpha_1 w1), so the optimiser leaves a refused region."""
+AVOID_GROWTH = 1.6
+"""Factor on an avoided region's radii when the executor refuses a pose inside it again."""
+
+
+def no_guards() -> Array:
+    """The empty guard array (0, 10)."""
+    return np.zeros((0, GUARD_COLS))
+
+
+def avoid_row(
+    pose: Array, radius_m: float, radius_rad: float, weight: float = AVOID_WEIGHT
+) -> Array:
+    """Guard row avoiding ``pose`` [x, y, z, rx, ry, rz] within the given radii (m, rad)."""
+    pose = np.asarray(pose, dtype=float)
+    if pose.shape != (6,) or not np.isfinite(pose).all():
+        raise PlannerError(f"an avoided pose is 6 finite numbers, got {pose}")
+    if not (radius_m > 0 and radius_rad > 0 and weight > 0):
+        raise PlannerError("avoid radii and weight must be > 0")
+    row = np.zeros(GUARD_COLS)
+    row[0] = GUARD_AVOID
+    row[1:7] = pose
+    row[7], row[8], row[9] = radius_m, radius_rad, weight
+    return row
+
+
+def reach_row(center: Array, radius_m: float, weight: float) -> Array:
+    """Guard row keeping evaluation poses within ``radius_m`` of ``center`` (3,) m."""
+    row = np.zeros(GUARD_COLS)
+    row[0] = GUARD_REACH
+    row[1:4] = np.asarray(center, dtype=float)
+    row[4], row[9] = radius_m, weight
+    return row
+
+
+def floor_row(z_min_m: float, weight: float) -> Array:
+    """Guard row keeping evaluation poses at or above ``z_min_m`` (m)."""
+    row = np.zeros(GUARD_COLS)
+    row[0] = GUARD_FLOOR
+    row[3], row[9] = z_min_m, weight
+    return row
+
+
+def guard_penalty(poses: Array, G: Array) -> float:
+    """NumPy reference of the guards' sum over evaluation poses (M, 6) (module docstring)."""
+    poses = np.asarray(poses, dtype=float)
+    total = 0.0
+    for row in np.asarray(G, dtype=float).reshape(-1, GUARD_COLS):
+        kind, w = row[0], row[9]
+        if kind == GUARD_AVOID:
+            d2 = np.sum((poses[:, :3] - row[1:4]) ** 2, axis=1) / row[7] ** 2
+            d2 += np.sum((poses[:, 3:] - row[4:7]) ** 2, axis=1) / row[8] ** 2
+            total += float(np.sum(w * np.where(d2 < 1.0, (1.0 - d2) ** 2, 0.0)))
+        elif kind == GUARD_REACH:
+            out = np.linalg.norm(poses[:, :3] - row[1:4], axis=1) - row[4]
+            total += float(np.sum(w * np.maximum(out, 0.0)))
+        else:
+            total += float(np.sum(w * np.maximum(row[3] - poses[:, 2], 0.0)))
+    return total
+
+
+@dataclass
+class AvoidSet:
+    """The poses an executor refused during one run, as growing ellipsoids.
+
+    ``add`` either grows the region that already contains the refused pose (the optimiser
+    stepped just outside it and met the same obstacle in joint space) or starts a new one.
+    JSON-ready through :meth:`to_list`/:meth:`from_list`, so it is part of the loop state.
+    """
+
+    radius_m: float = 0.05
+    radius_rad: float = 0.25
+    rows: list[list[float]] = field(default_factory=list)
+
+    def add(self, pose: Array) -> bool:
+        """Avoid ``pose``; True when it grew an existing region rather than adding one."""
+        pose = np.asarray(pose, dtype=float)
+        for row in self.rows:
+            r = np.asarray(row)
+            d2 = np.sum((pose[:3] - r[1:4]) ** 2) / r[7] ** 2
+            d2 += np.sum((pose[3:] - r[4:7]) ** 2) / r[8] ** 2
+            if d2 < 1.0:
+                row[7] *= AVOID_GROWTH
+                row[8] *= AVOID_GROWTH
+                return True
+        self.rows.append(avoid_row(pose, self.radius_m, self.radius_rad).tolist())
+        return False
+
+    def array(self) -> Array:
+        """The guard rows (K, 10)."""
+        return np.asarray(self.rows, dtype=float).reshape(-1, GUARD_COLS)
+
+    def to_list(self) -> list[list[float]]:
+        """JSON-ready rows."""
+        return [list(r) for r in self.rows]
+
+    @classmethod
+    def from_list(cls, rows: Any) -> AvoidSet:
+        """Inverse of :meth:`to_list`."""
+        return cls(rows=[list(map(float, r)) for r in rows or []])
