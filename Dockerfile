@@ -17,8 +17,12 @@ COPY simulator ./simulator
 COPY touchpath ./touchpath
 RUN UV_PYTHON_DOWNLOADS=never uv sync --frozen --all-extras --no-dev
 
+# NUMBA_CACHE_DIR: numba's machine code lives in the image, written by the warm-up below, so a
+# planner container loads the compiled optimiser instead of compiling it (planner/warmup.py).
 ENV PATH=/app/.venv/bin:$PATH \
     MUJOCO_GL=egl \
+    NUMBA_CACHE_DIR=/app/.numba-cache \
     TOUCHPATH_STORE=/data/touchpath.sqlite3
+RUN python -m planner.warmup
 VOLUME ["/data"]
 ENTRYPOINT ["touchpath"]

@@ -2,7 +2,13 @@
 # planner service on one cell. Swap the `simulator` service for a hardware bridge to drive a
 # real arm; the planner does not change. The nodes connect to the router through the JSON5
 # configs in deploy/zenoh/ (ZENOH_CONFIG), so no code changes between hosts.
-name: touchpath
+#
+# Accepted by Compose v2 (`docker compose`) and by Debian's docker-compose 1.29, which knows
+# no top-level `name:`; give the project name on the command line instead:
+#   docker compose -p touchpath up -d --build     (or: docker-compose -p touchpath ...)
+#   touchpath run part_extraction --connect tcp/127.0.0.1:7447
+#   docker compose -p touchpath down
+# ROUTER_PORT=N publishes the router on host port N instead of 7447 (tests/deploy uses a free one).
 
 x-node: &node
   build: .
@@ -21,7 +27,8 @@ services:
     volumes:
       - ./deploy/zenoh/router.json5:/etc/zenoh/router.json5:ro
     ports:
-      - "127.0.0.1:7447:7447"
+      # The host side of the router: ROUTER_PORT (default 7447) on loopback only.
+      - "127.0.0.1:${ROUTER_PORT:-7447}:7447"
 
   simulator:
     <<: *node

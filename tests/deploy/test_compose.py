@@ -6,6 +6,8 @@ from __future__ import annotations
 import argparse
 import importlib
 import re
+import shutil
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -62,3 +64,36 @@ def test_dockerfile_copies_only_what_exists() -> None:
         if line.startswith("COPY "):
             for src in line.split()[1:-1]:
                 assert (ROOT / src).exists(), src
+
+
+def test_no_top_level_name_so_compose_v1_accepts_the_file() -> None:
+    """Debian's docker-compose 1.29 refuses a top-level `name:` (Compose v2 only); the project
+    name is given with `-p` instead (see the file's header)."""
+    assert "name" not in _compose()
+    assert set(_compose()) <= {"services", "volumes", "networks", "x-node"}
+
+
+def _compose_clients() -> list[list[str]]:
+    found = []
+    if shutil.which("docker-compose"):
+        found.append(["docker-compose"])
+    if shutil.which("docker"):
+        probe = subprocess.run(["docker", "compose", "version"], capture_output=True, timeout=30)
+        if probe.returncode == 0:
+            found.append(["docker", "compose"])
+    return found
+
+
+def test_every_installed_compose_accepts_the_file() -> None:
+    """`config -q` of each Compose client found (v1 and/or v2; no engine needed) passes."""
+    clients = _compose_clients()
+    if not clients:
+        pytest.skip("neither docker-compose (v1) nor `docker compose` (v2) is installed")
+    for client in clients:
+        proc = subprocess.run(
+            [*client, "-p", "touchpath", "-f", str(ROOT / "docker-compose.yml"), "config", "-q"],
+            capture_output=True,
+            text=True,
+            timeout=60,
+        )
+        assert proc.returncode == 0, (client, proc.stderr)
