@@ -97,3 +97,16 @@ def test_every_installed_compose_accepts_the_file() -> None:
             timeout=60,
         )
         assert proc.returncode == 0, (client, proc.stderr)
+
+
+def test_dockerignore_keeps_every_copied_source() -> None:
+    """No COPY source of the Dockerfile is excluded from the build context by .dockerignore."""
+    ignored = {
+        ln.strip().rstrip("/")
+        for ln in (ROOT / ".dockerignore").read_text().splitlines()
+        if ln.strip() and not ln.startswith("#")
+    }
+    for line in (ROOT / "Dockerfile").read_text().splitlines():
+        if line.startswith("COPY "):
+            for src in line.split()[1:-1]:
+                assert src.rstrip("/") not in ignored, src
