@@ -21,7 +21,8 @@ from planner.auto_params import auto_params, geom_extent_m, size_from_contacts
 from planner.contact import Contact
 from planner.dh_ik import DHArm, PathIK
 from planner.errors import PlannerError
-from planner.loop import LoopEvent, LoopState, run_correction_loop
+from planner.kinematic_check import KinematicCheck
+from planner.loop import Checker, Infeasible, LoopEvent, LoopState, run_correction_loop
 from planner.optimizer import make_optimizer
 from planner.params import AUTO, MethodParams, preset
 from planner.remote import (
@@ -217,6 +218,7 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
         )
         follower.wait_for_executor()
         ik = _baseline_ik(ctx, task) if request.method == "baseline" else None
+        checker = _checker(ctx, task, follower)
         guard = _workspace_guard(ctx, params)
         result = run_correction_loop(
             np.asarray(task.control_points, dtype=float),
@@ -229,6 +231,7 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
             state=state,
             optimizer=guard,
             params_for=contact_params(task),
+            checker=checker,
         )
     except RunStoppedError as exc:
         ctx.store.set_status(ctx.run_id, "interrupted")
@@ -282,6 +285,37 @@ def _workspace_guard(ctx: JobContext, params: MethodParams) -> WorkspaceGuard | 
     w = info.workspace
     center = (float(w.center[0]), float(w.center[1]), float(w.center[2]))
     return WorkspaceGuard(Workspace(center, w.radius_m, w.z_min_m), inner=make_optimizer(params))
+
+
+def _checker(ctx: JobContext, task: TaskSpec, follower: RemoteFollower) -> Checker | None:
+    """The dry run before each corrected path: the executor's own ``check`` when it offers
+    one (it knows its limits best); else the arm's DH kinematics when the executor shares
+    them (planner.kinematic_check); else none (a refusal after sending still re-plans)."""
+    info = ctx.link.info(timeout_s=5.0)
+    if info is None:
+        return None
+    if "check" in info.features:
+        return follower.check
+    if not info.dh:
+        return None
+    kin = KinematicCheck(np.asarray(info.dh), np.asarray(info.joint_limits),
+                         task.reference_quat_xyzw)  # fmt: skip
+
+    def check(X: np.ndarray, attempt: int) -> Infeasible | None:
+        if kin.q_start is None:
+            kin.set_branch(X[0], _start_joints(ctx))
+        return kin(X, attempt)
+
+    return check
+
+
+def _start_joints(ctx: JobContext) -> list[np.ndarray]:
+    """Joints the executor reported at the start pose: after a contact it homes there."""
+    out = []
+    for res in ctx.store.results(ctx.run_id):
+        if res.get("outcome") == "contact" and res.get("homing") in ("retrace", "reset"):
+            out.append(np.asarray(res["final_joint_positions"], dtype=float))
+    return out
 
 
 def _baseline_ik(ctx: JobContext, task: TaskSpec) -> Callable[[np.ndarray], np.ndarray]:

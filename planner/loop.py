@@ -248,6 +248,7 @@ def run_correction_loop(
     optimizer: Optimizer | None = None,
     max_replans: int = MAX_REPLANS,
     params_for: Callable[[list[Contact]], MethodParams] | None = None,
+    checker: Checker | None = None,
 ) -> LoopResult:
     """Run (or resume, from ``state``) the loop until reached, failed or out of attempts.
 
@@ -258,13 +259,15 @@ def run_correction_loop(
     ``check`` (or the executor refuses a path), corrected paths the executor cannot execute
     are re-planned, at most ``max_replans`` times per correction (:func:`_replan`).
     ``params_for(contacts)``: parameters derived from the contact history (the ``auto``
-    preset), else ``params`` throughout.
+    preset), else ``params`` throughout. ``checker``: the dry run to use instead of the
+    follower's ``check`` (e.g. the arm's kinematics, then the executor's).
     """
     if max_attempts < 1:
         raise PlannerError(f"max_attempts must be >= 1, got {max_attempts}")
     st = state if state is not None else LoopState.start(X_init, method)
     emit = on_event if on_event is not None else (lambda _e: None)
-    checker: Checker | None = getattr(follower, "check", None)
+    if checker is None:
+        checker = getattr(follower, "check", None)
     while st.status == "running":
         if st.phase == "follow":
             if st.moved_attempts >= max_attempts:
