@@ -16,7 +16,18 @@ from scenes.task import load_task
 
 
 def _paper(task: str) -> dict[str, Any]:
+    """The paper's figures for ``task``; NaN (no bar drawn) for a scene not in the paper."""
     p = load_task(task).paper
+    if p is None:
+        nan = float("nan")
+        return {
+            "corrections": nan,
+            "corrections_sd": 0.0,
+            "length": nan,
+            "initial": nan,
+            "noise_corrections": nan,
+            "noise_success": nan,
+        }
     noise = p.noise
     return {
         "corrections": p.corrections_mean,

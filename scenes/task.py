@@ -1,8 +1,9 @@
 """Task files: ``scenes/<name>/task.json`` read into a validated :class:`TaskSpec`.
 
-A task is one of the paper's scenes (Fig. 7) with everything the planner and the executor need
-to run it: the taught control points, the Table 1 preset name, the contact threshold, the held
-object and how the scene varies between trials. The format is decided in
+A task is one of the paper's scenes (Fig. 7) or one of our generalization scenes
+(``scenes.catalog``) with everything the planner and the executor need to run it: the taught
+control points, the parameter preset name, the contact threshold, the held object and how the
+scene varies between trials. The format is decided in
 ``docs/conventions.md``; the fields below add what the simulator needs.
 
 Frames and units: every position is in the robot ``base`` frame (z up), in metres; a pose is
@@ -180,14 +181,16 @@ class TaskSpec(_Strict):
     control_points: list[Pose] = Field(min_length=2)
     """Taught start, via..., goal poses (N x 6, base frame, rotation vectors rel. R_ref)."""
     params: str
-    """Name of the Table 1 preset in ``planner.params`` (named after the scenes)."""
+    """Name of the parameter preset in ``planner.params``: a Table 1 preset (named after the
+    paper's scenes) or ``"auto"`` (widths derived from the held object)."""
     param_overrides: dict[str, Any] = Field(default_factory=dict)
     contact_force_threshold_n: float = Field(gt=0.0)
     tcp_speed_m_s: float = Field(gt=0.0, le=2.0)
     max_attempts: int = Field(default=20, ge=1)
     noise_sigma: float = Field(default=0.0, ge=0.0)
     """Table 3 noise level for this task (N and N·m, per wrench component)."""
-    paper: PaperFigures
+    paper: PaperFigures | None = None
+    """The paper's figures (Tables 2 and 3) for its three tasks; None for our own scenes."""
     held_object: list[HeldGeom] = Field(min_length=1)
     perturbation: Perturbation | None = None
     dynamics: CartDynamics | None = None

@@ -1,10 +1,14 @@
 """Tests of the scenes' geometry: taught lengths, collisions of the taught and clearing paths,
-reach, and collision flags, checked by a kinematic sweep of the held object."""
+reach, and collision flags, checked by a kinematic sweep of the held object.
+
+Every check runs over every shipped scene (the paper's three and the generalization scenes),
+except the comparison with the paper's figures, which only its tasks have."""
 
 import mujoco
 import numpy as np
 import pytest
 
+from scenes.catalog import PAPER_SCENES
 from scenes.task import list_scenes, load_task
 from simulator.arm import PAPER_DH, dh_fk
 from simulator.ik import IKSolver
@@ -13,19 +17,21 @@ from simulator.pose import absolute_rotations, quat_xyzw_to_matrix
 from simulator.scene_dynamics import build_sweep_model, kinematic_sweep, path_length, spline_poses
 
 SCENES = list_scenes()
+SEEDS = range(5)  # perturbation seeds every scene must be valid for (the benchmarks' trials)
 DENSE = 1500  # samples per path: < 1 mm apart on the longest path
 
 
-@pytest.mark.parametrize("name", SCENES)
+@pytest.mark.parametrize("name", PAPER_SCENES)
 def test_taught_length_is_within_20_percent_of_the_paper(name):
     """The taught spline's position length is within 20 % of Table 2's initial length."""
     task = load_task(name)
+    assert task.paper is not None
     length = path_length(spline_poses(task.control_points, DENSE))
     assert abs(length - task.paper.initial_length_m) <= 0.2 * task.paper.initial_length_m
 
 
 @pytest.mark.parametrize("name", SCENES)
-@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("seed", SEEDS)
 def test_taught_path_collides_and_clearing_path_is_free(name, seed):
     """Sweeping the held object: the taught path touches an obstacle, the clearing one never."""
     task = load_task(name)

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 
+from scenes.catalog import GENERALIZATION_SCENES, PAPER_SCENES
 from scenes.shapes import hollow_cone_staves
 from scenes.task import SCENES_DIR, TaskError, TaskSpec, list_scenes, load_task, scene_xml_path
 
@@ -29,12 +30,16 @@ def _write(tmp_path: Path, data: dict) -> Path:
     return path
 
 
-def test_the_three_paper_scenes_are_listed():
-    """list_scenes names exactly the three tasks of Fig. 7."""
-    assert list_scenes() == sorted(PAPER)
+def test_list_scenes_names_the_paper_and_the_generalization_scenes():
+    """list_scenes names exactly the three tasks of Fig. 7 and the generalization scenes; only
+    the paper's tasks carry the paper's figures."""
+    assert set(PAPER) == set(PAPER_SCENES)
+    assert not set(PAPER_SCENES) & set(GENERALIZATION_SCENES)
+    assert list_scenes() == sorted(PAPER_SCENES + GENERALIZATION_SCENES)
+    assert [n for n in list_scenes() if load_task(n).paper is not None] == sorted(PAPER_SCENES)
 
 
-@pytest.mark.parametrize("name", sorted(PAPER))
+@pytest.mark.parametrize("name", PAPER_SCENES)
 def test_every_task_file_loads_and_matches_the_paper(name):
     """Each task.json validates, names its preset after the scene and carries Table 2/3 figures."""
     task = load_task(name)
@@ -48,6 +53,32 @@ def test_every_task_file_loads_and_matches_the_paper(name):
     assert len(task.control_points) >= 3  # at least one via point for the optimiser to move
     assert scene_xml_path(name).is_file() and scene_xml_path(task) == task.scene_xml_path()
     assert task.clearing_control_points is not None
+
+
+@pytest.mark.parametrize("name", GENERALIZATION_SCENES)
+def test_generalization_task_files_follow_the_benchmark_rules(name):
+    """Each generalization scene: the "auto" preset without overrides, 2 N, 0.1-0.2 m/s, 20
+    attempts, a noise level and an obstacle jitter of a few mm, a clearing path, an IK seed,
+    and no paper figures."""
+    task = load_task(name)
+    assert task.name == name and task.paper is None
+    assert task.params == "auto" and task.param_overrides == {}
+    assert task.contact_force_threshold_n == 2.0
+    assert 0.1 <= task.tcp_speed_m_s <= 0.2
+    assert task.max_attempts == 20
+    assert 0.05 <= task.noise_sigma <= 0.1
+    assert task.perturbation is not None and 0.001 <= task.perturbation.sigma_m <= 0.005
+    assert task.dynamics is None
+    assert len(task.control_points) >= 3  # at least one via point for the optimiser to move
+    assert task.clearing_control_points is not None and task.ik_seed_joints_rad is not None
+    assert scene_xml_path(name).is_file()
+
+
+def test_a_task_without_paper_figures_loads(tmp_path):
+    """The paper field is optional: a task file without it validates with paper None."""
+    data = _good()
+    del data["paper"]
+    assert load_task(_write(tmp_path, data)).paper is None
 
 
 def test_load_by_path_equals_load_by_name():
@@ -145,7 +176,7 @@ def test_importing_scenes_needs_neither_mujoco_nor_scipy():
     subprocess.run([sys.executable, "-c", code], check=True, cwd=root)
 
 
-@pytest.mark.parametrize("name", sorted(PAPER))
+@pytest.mark.parametrize("name", PAPER_SCENES)
 def test_params_name_a_planner_preset(name):
     """Each task's params names a Table 1 preset the planner defines, overrides applied cleanly."""
     params = pytest.importorskip("planner.params")

@@ -1,0 +1,29 @@
+"""Which shipped scenes are which: the paper's three tasks and our generalization scenes.
+
+The paper's tasks (Fig. 7) carry the paper's figures (``TaskSpec.paper``) and a Table 1 preset
+named after them; the generalization scenes (``scenes/README.md``, "Generalization scenes") are
+our own cells for ``touchpath bench generalize``: no paper figures, the ``"auto"`` preset.
+Together they are every folder :func:`scenes.task.list_scenes` finds (a test checks).
+
+Only the standard library here: importing the catalogue loads no task file.
+"""
+
+from __future__ import annotations
+
+__all__ = ["GENERALIZATION_SCENES", "PAPER_SCENES"]
+
+PAPER_SCENES: tuple[str, ...] = ("part_box_unloading", "yarn_cone_removal", "part_extraction")
+"""The paper's three tasks, in the order of its Fig. 7 and Tables 2 and 3."""
+
+GENERALIZATION_SCENES: tuple[str, ...] = (
+    "under_beam",
+    "through_slot",
+    "slot_nose_up",
+    "into_shelf",
+    "bin_rim",
+    "past_pillar",
+    "peg_out",
+    "bar_between_posts",
+    "over_clamp",
+)
+"""Our own task scenes, not from the paper, in the order of ``scenes/README.md``."""
