@@ -5,15 +5,22 @@ optimisation time, distance travelled). With ``--json`` the final summary is pri
 as one object; without it, a short table. Exit codes: 0 collision-free path found, 1 the run
 gave up or failed, 3 no planner or no executor on the cell, 4 the planner went away mid-run
 (resume with ``--resume RUN_ID``), 2 bad request.
+
+The task is checked here, on the user's side, before anything goes on the bus: it must load
+(a scene name, or a task file read relative to the client's working directory, sent to the
+planner as an absolute path) and hold only numbers the planner can compute with. A bad task
+or flag is one line on stderr and exit 2 (``touchpath.cli``).
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import math
 import queue
 import sys
 import time
+from pathlib import Path
 from typing import Any
 
 import zenoh
@@ -24,32 +31,91 @@ from protocol.errors import ProtocolError
 from protocol.liveliness import PeerWatcher
 from protocol.messages import JobEvent, JobReply, JobRequest
 from protocol.session import add_session_arguments, config_from_args, open_session
+from scenes.task import TaskError, TaskSpec, load_task
+from touchpath.cli import (
+    non_negative_float,
+    non_negative_int,
+    one_line,
+    positive_float,
+    positive_int,
+)
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_REQUEST, EXIT_NO_PEER, EXIT_PLANNER_LOST = 0, 1, 2, 3, 4
 PRESENCE_TIMEOUT_S = 1.8
 """How long the client waits, in all, for a planner and an executor before saying one is missing
 (the promise to the user is an answer within 2 s)."""
+MAX_TASK_MAGNITUDE = 1e6
+"""Largest magnitude of any number in a task file. Far beyond any arm's reach in m, a force
+in N or a rotation in rad; a larger one (1e300) overflows the planner's spline sampling."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Flags of `touchpath run`."""
     parser.add_argument("task", nargs="?", help="scene name or task file (not with --resume)")
     parser.add_argument("--method", choices=["proposed", "baseline"], default="proposed")
-    parser.add_argument("--seed", type=int, default=0, help="trial seed (scene jitter, noise)")
     parser.add_argument(
-        "--noise", type=float, default=0.0, help="wrench noise sigma, N and N·m (default 0)"
+        "--seed", type=non_negative_int, default=0, help="trial seed (scene jitter, noise)"
     )
-    parser.add_argument("--max-attempts", type=int, default=20)
+    parser.add_argument(
+        "--noise",
+        type=non_negative_float,
+        default=0.0,
+        help="wrench noise sigma, N and N·m (default 0)",
+    )
+    parser.add_argument("--max-attempts", type=positive_int, default=20)
     parser.add_argument("--resume", metavar="RUN_ID", help="continue a stored run")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
     parser.add_argument(
-        "--timeout", type=float, default=1800.0, help="give up waiting after this many seconds"
+        "--timeout",
+        type=positive_float,
+        default=1800.0,
+        help="give up waiting after this many seconds",
     )
     add_session_arguments(parser)
 
 
 def _say(text: str) -> None:
     print(text, file=sys.stderr, flush=True)
+
+
+def _huge_numbers(value: Any, where: str) -> list[str]:
+    if isinstance(value, bool):
+        return []
+    if isinstance(value, float | int):
+        bad = not math.isfinite(value) or abs(value) > MAX_TASK_MAGNITUDE
+        return [f"{where} = {value:g}"] if bad else []
+    if isinstance(value, dict):
+        return [w for k, v in value.items() for w in _huge_numbers(v, f"{where}.{k}")]
+    if isinstance(value, list | tuple):
+        return [w for i, v in enumerate(value) for w in _huge_numbers(v, f"{where}[{i}]")]
+    return []
+
+
+def check_task_values(task: TaskSpec, source: str = "") -> None:
+    """Refuse a task holding a number beyond :data:`MAX_TASK_MAGNITUDE` (TaskError);
+    ``source`` (the name or file it came from) goes into the message."""
+    fields = task.model_dump()
+    bad = [w for k, v in fields.items() for w in _huge_numbers(v, k)]
+    if bad:
+        shown = ", ".join(bad[:3]) + (f" and {len(bad) - 3} more" if len(bad) > 3 else "")
+        where = f" ({source})" if source and source != task.name else ""
+        limit = f"|x| <= {MAX_TASK_MAGNITUDE:g}"
+        raise TaskError(f"task {task.name}{where}: number out of range ({limit}): {shown}")
+
+
+def prepare_task(text: str) -> str:
+    """Check the task on the user's side and return what the job request carries.
+
+    ``text`` is loaded as the planner would (TaskError if it cannot be used). A task file or
+    folder is read relative to this process's working directory, so it goes out as an
+    absolute path (the planner runs elsewhere); a scene name goes out as it is.
+    """
+    task = load_task(text)
+    check_task_values(task, text)
+    path = Path(text)
+    if path.is_file() or (path.is_dir() and (path / "task.json").is_file()):
+        return str(path.resolve())
+    return text
 
 
 def format_event(ev: JobEvent) -> str:
@@ -83,6 +149,8 @@ def format_summary(summary: dict[str, Any]) -> str:
         ("planning s", f"{summary.get('total_planning_seconds', 0.0):.3f}"),
         ("path m", f"{length:.3f} / {initial:.3f} (final / initial)"),
     ]
+    if summary.get("error"):
+        rows.append(("error", summary["error"]))
     return "\n".join(f"{k:<12} {v}" for k, v in rows)
 
 
@@ -91,11 +159,12 @@ def run(args: argparse.Namespace) -> int:
     if (args.task is None) == (args.resume is None):
         _say("touchpath run: give a TASK, or --resume RUN_ID (not both)")
         return EXIT_BAD_REQUEST
+    task = "resume" if args.task is None else prepare_task(args.task)
     with open_session(config_from_args(args, hub=False)) as session:
-        return _run(session, args)
+        return _run(session, args, task)
 
 
-def _run(session: zenoh.Session, args: argparse.Namespace) -> int:
+def _run(session: zenoh.Session, args: argparse.Namespace, task: str) -> int:
     cell = args.cell
     planner = PeerWatcher(session, cell, "planner")
     executor = PeerWatcher(session, cell, "executor")
@@ -122,7 +191,7 @@ def _run(session: zenoh.Session, args: argparse.Namespace) -> int:
             return EXIT_NO_PEER
         request = JobRequest(
             sender="client",
-            task=args.task or "resume",
+            task=task,
             method=args.method,
             seed=args.seed,
             noise_sigma=args.noise,
@@ -134,7 +203,7 @@ def _run(session: zenoh.Session, args: argparse.Namespace) -> int:
             _say("touchpath run: the planner did not answer the job request")
             return EXIT_NO_PEER
         if not reply.accepted or reply.run_id is None:
-            _say(f"touchpath run: job refused: {reply.reason}")
+            _say(f"touchpath run: job refused: {one_line(reply.reason)}")
             return EXIT_BAD_REQUEST
         _say(f"run {reply.run_id} accepted")
         return _follow(reply.run_id, events, planner, args)

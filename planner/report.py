@@ -171,17 +171,13 @@ def write_report(
 
 
 def run(args: argparse.Namespace) -> int:
-    """Write the plots of one run and print where they are."""
-    path = args.store or default_store_path()
-    if not Path(path).exists():
-        print(f"touchpath report: no run store at {path}", file=sys.stderr)
-        return 1
-    with RunStore(path) as store:
-        try:
-            files = write_report(store, args.run_id, args.out, not args.no_snapshot)
-        except StoreError as exc:
-            print(f"touchpath report: {exc}", file=sys.stderr)
-            return 1
+    """Write the plots of one run and print where they are.
+
+    An unknown run id, a run with nothing to plot, or a store that cannot be read raises
+    ``StoreError`` (`touchpath` prints it on one line and exits 2).
+    """
+    with RunStore(args.store or default_store_path(), readonly=True) as store:
+        files = write_report(store, args.run_id, args.out, not args.no_snapshot)
     for f in files:
         print(f)
     return 0

@@ -4,27 +4,29 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import time
 from pathlib import Path
 
-from planner.store import RunStore, default_store_path
+from planner.store import RunStore, StoreError, default_store_path
+from touchpath.cli import positive_int
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Flags of `touchpath runs`."""
     parser.add_argument("--store", type=Path, default=None, help="run store file")
-    parser.add_argument("--limit", type=int, default=30, help="show at most this many runs")
+    parser.add_argument(
+        "--limit", type=positive_int, default=30, help="show at most this many runs"
+    )
     parser.add_argument("--json", action="store_true", help="one JSON object per line")
 
 
 def run(args: argparse.Namespace) -> int:
-    """Print the runs; exits 1 with a message when the store does not exist."""
-    path = args.store or default_store_path()
-    if not Path(path).exists():
-        print(f"touchpath runs: no run store at {path} (run a job first)", file=sys.stderr)
-        return 1
-    with RunStore(path) as store:
+    """Print the runs. A store that does not exist or cannot be read raises ``StoreError``
+    (`touchpath` prints it on one line and exits 2)."""
+    path = Path(args.store or default_store_path())
+    if not path.exists():
+        raise StoreError(f"no run store at {path} (run a job first)")
+    with RunStore(path, readonly=True) as store:
         rows = store.list_runs(args.limit)
     if args.json:
         for r in rows:

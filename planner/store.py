@@ -18,6 +18,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+from urllib.parse import quote
 
 DEFAULT_STORE = Path("runs") / "touchpath.sqlite3"
 STORE_ENV = "TOUCHPATH_STORE"
@@ -113,14 +114,63 @@ def _dumps(obj: Any) -> str:
 class RunStore:
     """SQLite run store in WAL mode with synchronous=FULL (a committed record survives a crash)."""
 
-    def __init__(self, path: str | Path | None = None) -> None:
+    def __init__(self, path: str | Path | None = None, *, readonly: bool = False) -> None:
+        """Open (or create) the store at ``path``; ``readonly`` opens an existing one to read.
+
+        Raises :class:`StoreError`, naming the file, when it cannot be used: a directory, not
+        a SQLite database (garbage, truncated), not a run store, or read-only when writing.
+        """
         self.path = Path(path) if path is not None else default_store_path()
+        self.readonly = readonly
+        if self.path.is_dir():
+            raise StoreError(f"run store {self.path} is a directory, not a file")
+        if readonly and not self.path.is_file():
+            raise StoreError(f"no run store at {self.path}")
+        try:
+            self._db = self._open()
+        except sqlite3.DatabaseError as exc:
+            if "readonly" in str(exc):
+                raise StoreError(f"run store {self.path} is read-only ({exc})") from exc
+            raise StoreError(f"run store {self.path} is unusable: {exc}") from exc
+        except OSError as exc:  # its folder cannot be made
+            folder = exc.filename or self.path.parent
+            raise StoreError(
+                f"run store {self.path}: cannot create its folder {folder}: {exc.strerror or exc}"
+            ) from exc
+
+    def _open(self) -> sqlite3.Connection:
+        if self.readonly:
+            uri = f"file:{quote(str(self.path.resolve()))}?mode=ro"
+            db = sqlite3.connect(uri, uri=True, timeout=10.0, isolation_level=None)
+            try:
+                found = db.execute(
+                    "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='runs'"
+                ).fetchone()
+                if not found[0]:
+                    raise StoreError(f"{self.path} is not a touchpath run store (no runs table)")
+            except BaseException:
+                db.close()
+                raise
+            return db
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._db = sqlite3.connect(self.path, timeout=10.0, isolation_level=None)
-        self._db.execute("PRAGMA journal_mode=WAL")
-        self._db.execute("PRAGMA synchronous=FULL")
-        self._db.execute("PRAGMA foreign_keys=ON")
-        self._db.executescript(_SCHEMA)
+        db = sqlite3.connect(self.path, timeout=10.0, isolation_level=None)
+        try:
+            db.execute("PRAGMA journal_mode=WAL")
+            db.execute("PRAGMA synchronous=FULL")
+            db.execute("PRAGMA foreign_keys=ON")
+            db.executescript(_SCHEMA)
+            # An existing store opened from a read-only file only fails at its first write:
+            # probe one now (rolled back), so a planner refuses to start instead.
+            version = int(db.execute("PRAGMA user_version").fetchone()[0])
+            db.execute("BEGIN IMMEDIATE")
+            try:
+                db.execute(f"PRAGMA user_version={version}")
+            finally:
+                db.execute("ROLLBACK")
+        except BaseException:
+            db.close()
+            raise
+        return db
 
     def close(self) -> None:
         """Close the connection; every record written so far is already durable."""
