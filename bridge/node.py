@@ -10,7 +10,13 @@ Threads, and why:
 * :class:`~protocol.liveliness.Presence` keeps the token ``alive/executor`` and the heartbeat.
 
 Results are published only once the executor is still again (after homing), so the planner
-may send the next trajectory as soon as it has the result.
+may send the next trajectory as soon as it has the result. Faults (stop, watchdog, shutdown,
+an executor error) are not cached: once the planner has sent ``home``, a resend of the same
+id runs.
+
+One executor per cell: :meth:`ExecutorNode.start` first asks the bus whether an
+``alive/executor`` token already exists on the cell and refuses to serve
+(:class:`CellTakenError`, naming the other executor) if one does.
 """
 
 from __future__ import annotations
@@ -26,9 +32,17 @@ import zenoh
 
 from bridge.executor import Executor
 from protocol import keys
-from protocol.codec import encode
+from protocol.codec import decode, encode
+from protocol.errors import ProtocolError
 from protocol.liveliness import SILENCE_TIMEOUT_S, PeerWatcher, Presence
-from protocol.messages import Command, CommandReply, Message, Result, Trajectory
+from protocol.messages import (
+    Command,
+    CommandReply,
+    ExecutorInfo,
+    Message,
+    Result,
+    Trajectory,
+)
 from protocol.node import Event, Inbox, Outbox, Sequencer, reliable_publisher, stream_publisher
 
 log = logging.getLogger(__name__)
@@ -40,6 +54,69 @@ REASON_HEARTBEAT = "planner heartbeat lost"
 REASON_NO_PLANNER = "no planner heartbeat"
 REASON_STOPPED = "stopped by command"
 REASON_SHUTDOWN = "executor shutting down"
+CELL_CHECK_S = 0.1
+"""How long a starting node looks for another executor's token before declaring its own, s
+(Zenoh's open already waits for the links to the peers it was told of; this covers tokens
+that are still on their way)."""
+
+
+class CellTakenError(RuntimeError):
+    """Another executor already serves this cell; the message names the cell and it."""
+
+
+def describe_executors(session: zenoh.Session, cell: str, timeout_s: float = 1.0) -> list[str]:
+    """One line per executor answering ``executor/info`` on ``cell`` (every queryable asked,
+    replies not merged): robot, sender, scene and Zenoh id."""
+    replies = session.get(
+        keys.info(cell),
+        timeout=timeout_s,
+        target=zenoh.QueryTarget.ALL,
+        consolidation=zenoh.ConsolidationMode.NONE,
+    )
+    out = []
+    for rep in replies:
+        zid = _replier(rep)
+        if rep.ok is None:
+            out.append(f"an executor that answered info with an error (zenoh id {zid})")
+            continue
+        try:
+            info = decode(rep.ok.payload.to_bytes(), ExecutorInfo)
+        except ProtocolError as exc:
+            out.append(f"an executor with a malformed info reply ({exc}; zenoh id {zid})")
+            continue
+        scene = f", scene {info.scene}" if info.scene else ""
+        out.append(f"robot {info.robot} (sender {info.sender!r}{scene}, zenoh id {zid})")
+    return out
+
+
+def _replier(reply: zenoh.Reply) -> str:
+    rid = reply.replier_id
+    return str(rid.zid) if rid is not None else "unknown"
+
+
+def other_executor(session: zenoh.Session, cell: str, wait_s: float = CELL_CHECK_S) -> str | None:
+    """A description of the executor already present on ``cell`` (its liveliness token), or
+    None when there is none. Call before declaring this node's own token."""
+    token = keys.alive(cell, ROLE)
+    deadline = time.monotonic() + wait_s
+    while True:
+        if list(session.liveliness().get(token, timeout=1.0)):
+            break
+        if time.monotonic() >= deadline:
+            return None
+        time.sleep(min(0.05, max(0.0, deadline - time.monotonic())))
+    seen = describe_executors(session, cell)
+    return "; ".join(seen) if seen else "an executor token without an info queryable"
+
+
+def require_free_cell(session: zenoh.Session, cell: str) -> None:
+    """Raise :class:`CellTakenError` when another executor is present on ``cell``."""
+    other = other_executor(session, cell)
+    if other is not None:
+        raise CellTakenError(
+            f"cell {cell!r} already has an executor: {other}; refusing to serve a second one "
+            "(stop it, or use another --cell)"
+        )
 
 
 @dataclass
@@ -54,6 +131,8 @@ class _Job:
     """The planner watchdog applies (a planner heartbeat was required or present at start)."""
     waiting_until: float | None = None
     """Monotonic deadline while the trajectory waits for a first planner heartbeat, s."""
+    finished: bool = False
+    """Its answer (Result or CommandReply) is decided; the node no longer counts it busy."""
 
 
 class ExecutorNode:
@@ -62,7 +141,9 @@ class ExecutorNode:
     ``planner_timeout_s``: watchdog, the longest planner-heartbeat silence tolerated while
     executing, s. ``require_planner``: refuse trajectories when no planner heartbeat is fresh
     (True for hardware; tests of the node alone may turn it off). ``result_cache``: how many
-    past results are kept for idempotent re-publication.
+    past results are kept for idempotent re-publication. ``exclusive``: refuse to start when
+    another executor's token is on the cell (:class:`CellTakenError`); only tests that need
+    two executors on one cell turn it off.
     """
 
     def __init__(
@@ -76,6 +157,7 @@ class ExecutorNode:
         require_planner: bool = True,
         result_cache: int = 256,
         sender: str = ROLE,
+        exclusive: bool = True,
     ) -> None:
         self.executor = executor
         self.cell = keys.validate_name(cell)
@@ -84,6 +166,7 @@ class ExecutorNode:
         self.state_period_s = state_period_s
         self.require_planner = require_planner
         self._cache_size = result_cache
+        self.exclusive = exclusive
         self._results: OrderedDict[str, Result] = OrderedDict()
         self._sequencer = Sequencer(sender)
         self._inbox = Inbox()
@@ -101,11 +184,17 @@ class ExecutorNode:
     # --- lifecycle ---
 
     def start(self) -> ExecutorNode:
-        """Declare publishers, subscribers, queryables and presence; start the threads."""
+        """Declare publishers, subscribers, queryables and presence; start the threads.
+
+        Raises :class:`CellTakenError` (having declared nothing) when ``exclusive`` and
+        another executor is already on the cell.
+        """
         if self._started:
             return self
-        self._started = True
         s, cell = self.session, self.cell
+        if self.exclusive:
+            require_free_cell(s, cell)
+        self._started = True
         self._result_out = Outbox(reliable_publisher(s, keys.result(cell)), self._sequencer)
         self._state_pub = stream_publisher(s, keys.state(cell))
         self._watcher = PeerWatcher(s, cell, PLANNER_ROLE, timeout_s=self.planner_timeout_s)
@@ -304,14 +393,21 @@ class ExecutorNode:
                 if job.traj is not None:
                     self._run_trajectory(job, job.traj)
                 elif job.command is not None and job.query is not None:
-                    self._run_command(job.command, job.query)
+                    self._run_command(job, job.command, job.query)
             except Exception:
                 log.exception("executor worker failed")
-                if job.traj is not None:
+                if job.traj is not None and not job.finished:
                     self._finish(job, self._fault(job.traj, "executor error (see executor log)"))
             finally:
-                with self._lock:
-                    self._current = None
+                self._release(job)
+
+    def _release(self, job: _Job) -> None:
+        """The node is free again (before the answer goes out: a planner that has it may send
+        the next trajectory or command at once without being told ``busy``)."""
+        with self._lock:
+            job.finished = True
+            if self._current is job:
+                self._current = None
 
     def _run_trajectory(self, job: _Job, traj: Trajectory) -> None:
         result = self.executor.execute(
@@ -339,19 +435,29 @@ class ExecutorNode:
 
     def _finish(self, job: _Job, result: Result) -> None:
         # Cache before publishing: a resend racing with this result then finds the cache
-        # (the job still counts as current until the worker clears it).
-        with self._lock:
-            self._results[result.trajectory_id] = result
-            while len(self._results) > self._cache_size:
-                self._results.popitem(last=False)
+        # (the job still counts as current until the worker clears it). A fault is not
+        # cached: its cause (stop, watchdog, shutdown, an error) is not the trajectory's, and
+        # the planner resends the same id once it has homed the arm.
+        if result.outcome != "fault":
+            with self._lock:
+                self._results[result.trajectory_id] = result
+                while len(self._results) > self._cache_size:
+                    self._results.popitem(last=False)
+        self._release(job)
         self._publish(result)
 
-    def _run_command(self, cmd: Command, query: zenoh.Query) -> None:
-        if cmd.action == "home":
-            self.executor.home()
-            reply = CommandReply(command_id=cmd.command_id, ok=True)
-        else:
-            reply = self.executor.configure(cmd)
+    def _run_command(self, job: _Job, cmd: Command, query: zenoh.Query) -> None:
+        try:
+            if cmd.action == "home":
+                self.executor.home()
+                reply = CommandReply(command_id=cmd.command_id, ok=True)
+            else:
+                reply = self.executor.configure(cmd)
+        except Exception as exc:
+            log.exception("executor %s failed", cmd.action)
+            reason = f"{cmd.action} failed: {type(exc).__name__}: {exc}"
+            reply = CommandReply(command_id=cmd.command_id, ok=False, reason=reason)
+        self._release(job)
         self._reply(query, reply)
 
     # --- check thread: dry runs may take a while (IK along the path), off the node thread ---

@@ -14,12 +14,15 @@ from bridge.node import (
     REASON_HEARTBEAT,
     REASON_NO_PLANNER,
     REASON_SHUTDOWN,
+    CellTakenError,
     ExecutorNode,
+    describe_executors,
 )
 from protocol import CommandReply, ExecutorInfo, encode, keys
 from protocol.examples import straight_trajectory
 from protocol.liveliness import Presence
 from protocol.node import query_one
+from protocol.session import make_config, open_session
 
 WALL = Box(lower=(0.45, -0.5, 0.0), upper=(0.6, 0.5, 1.0))
 
@@ -189,3 +192,58 @@ def test_close_during_execution_ends_it_with_fault_and_returns(serve: Serve) -> 
     assert time.monotonic() - t0 < 2.0
     assert node.published[-1].outcome == "fault"
     assert node.published[-1].reason == REASON_SHUTDOWN
+
+
+def test_a_fault_is_not_cached_and_the_same_id_runs_after_home(serve: Serve) -> None:
+    """Stop (and watchdog) faults are not remembered: after `home`, the resend runs."""
+    mock = KinematicMockExecutor(time_scale=1.0)
+    node, client = serve(mock, planner_timeout_s=0.3)
+    traj = straight_trajectory(trajectory_id="t-fault", speed_m_s=0.05)  # 2 s
+    client.send(traj)
+    client.wait_state(lambda s: s.mode == "executing", 5.0)
+    assert client.command("stop").ok
+    assert client.wait_result("t-fault", 3.0).outcome == "fault"
+    assert mock.state().mode == "stopped"
+    assert client.command("home").ok
+    assert mock.state().mode == "idle"
+    mock.time_scale = 0.0
+    again = client.run(traj, timeout_s=5.0)
+    assert again.outcome == "reached", again.reason
+    assert mock.executions == 2
+    # A watchdog fault is not cached either.
+    mock.time_scale = 1.0
+    watched = straight_trajectory(trajectory_id="t-watched", speed_m_s=0.05)
+    client.send(watched)
+    client.wait_state(lambda s: s.mode == "executing", 5.0)
+    assert client.presence is not None
+    client.presence.stop_heartbeat()
+    assert client.wait_result("t-watched", 3.0).reason == REASON_HEARTBEAT
+    client.presence = Presence(client.session, "test", "planner")
+    assert node.planner.wait_alive(5.0)
+    assert client.command("home").ok
+    mock.time_scale = 0.0
+    assert client.run(watched, timeout_s=5.0).outcome == "reached"
+    assert mock.executions == 4
+    # A result that did end the trajectory is still cached: no third motion.
+    assert client.run(watched, timeout_s=5.0).outcome == "reached"
+    assert mock.executions == 4
+
+
+def test_a_second_executor_on_a_cell_refuses_to_start_and_names_the_first(
+    serve: Serve, port: int
+) -> None:
+    """ExecutorNode.start raises CellTakenError naming the cell and the executor already
+    there, before declaring anything; the first one keeps serving alone."""
+    _node, client = serve(KinematicMockExecutor(scene="first"))
+    with open_session(make_config(port=port)) as session:
+        second = ExecutorNode(KinematicMockExecutor(scene="second"), "test", session)
+        t0 = time.monotonic()
+        with pytest.raises(CellTakenError, match="cell 'test' already has an executor") as err:
+            second.start()
+        took = time.monotonic() - t0
+        second.close()  # nothing to close: it never started
+    assert "robot kinematic-mock" in str(err.value) and "scene first" in str(err.value)
+    assert took < 1.0, took
+    replies = describe_executors(client.session, "test")
+    assert len(replies) == 1 and "scene first" in replies[0]
+    assert client.run(straight_trajectory(trajectory_id="t-alone")).outcome == "reached"
