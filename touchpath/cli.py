@@ -57,6 +57,7 @@ BENCHES: dict[str, Subcommand] = {
     "sim": Subcommand("simulator.bench", "simulator real-time factor", "sim"),
     "bus": Subcommand("protocol.bench", "contact-event latency over loopback", ""),
     "paper": Subcommand("planner.bench_paper", "reproduce the paper's tables", "all"),
+    "generalize": Subcommand("planner.bench_generalize", "the method on our own scenes", "all"),
     "contacts": Subcommand(
         "planner.bench_contacts", "optimisation time against contact count", "planner"
     ),
