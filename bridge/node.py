@@ -30,6 +30,8 @@ from dataclasses import dataclass
 
 import zenoh
 
+from bridge.checks import check_reply
+from bridge.envelope import DEFAULT_ENVELOPE, Envelope
 from bridge.executor import Executor
 from protocol import keys
 from protocol.codec import decode, encode
@@ -143,7 +145,9 @@ class ExecutorNode:
     (True for hardware; tests of the node alone may turn it off). ``result_cache``: how many
     past results are kept for idempotent re-publication. ``exclusive``: refuse to start when
     another executor's token is on the cell (:class:`CellTakenError`); only tests that need
-    two executors on one cell turn it off.
+    two executors on one cell turn it off. ``envelope``: the executor's safety limits
+    (:mod:`bridge.envelope`, default :data:`~bridge.envelope.DEFAULT_ENVELOPE`), checked on
+    every trajectory and dry run before the backend sees it, and never widened by a message.
     """
 
     def __init__(
@@ -158,6 +162,7 @@ class ExecutorNode:
         result_cache: int = 256,
         sender: str = ROLE,
         exclusive: bool = True,
+        envelope: Envelope | None = None,
     ) -> None:
         self.executor = executor
         self.cell = keys.validate_name(cell)
@@ -167,6 +172,8 @@ class ExecutorNode:
         self.require_planner = require_planner
         self._cache_size = result_cache
         self.exclusive = exclusive
+        self.envelope = envelope if envelope is not None else DEFAULT_ENVELOPE
+        """The safety envelope applied to every trajectory before the backend sees it."""
         self._results: OrderedDict[str, Result] = OrderedDict()
         self._sequencer = Sequencer(sender)
         self._inbox = Inbox()
@@ -286,13 +293,19 @@ class ExecutorNode:
         if event.source == "trajectory" and isinstance(event.msg, Trajectory):
             self._on_trajectory(event.msg)
         elif event.source == "info" and event.query is not None:
-            self._reply(event.query, self.executor.info())
+            info = self.executor.info()
+            speed = min(info.max_tcp_speed_m_s, self.envelope.max_tcp_speed_m_s)
+            self._reply(event.query, info.model_copy(update={"max_tcp_speed_m_s": speed}))
         elif event.source == "check" and event.query is not None:
             if not isinstance(event.msg, Trajectory):
                 _reply_err(event.query, "check query needs a Trajectory payload")
                 return
+            failure = self.envelope.violation(event.msg)
+            if failure is not None:  # answered here: the backend never plans it
+                self._reply(event.query, check_reply(event.msg, failure))
+                return
             try:
-                self._checks.put_nowait((event.msg, event.query))
+                self._checks.put_nowait((self.envelope.apply(event.msg), event.query))
             except queue.Full:
                 _reply_err(event.query, "check refused: too many checks pending")
         elif event.source == "command" and event.query is not None:
@@ -309,6 +322,13 @@ class ExecutorNode:
             log.info("trajectory %s already done: re-publishing its result", tid)
             self._publish(cached)
             return
+        failure = self.envelope.violation(traj)
+        if failure is not None:
+            # Before any planning, busy or not; the envelope does not change, so it is cached.
+            log.warning("rejecting trajectory %s: %s", tid, failure.reason)
+            self._finish(_Job(traj=traj), self._reject(traj, failure.reason))
+            return
+        traj = self.envelope.apply(traj)  # the backend sees the envelope's limits only
         with self._lock:
             current = self._current
             if current is not None:

@@ -126,11 +126,16 @@ class HardwareExecutorTemplate(Executor):
             command_id=cmd.command_id, ok=False, reason=f"{cmd.action!r} not supported by hardware"
         )
 
-    def validate(self, traj: Trajectory) -> tuple[Failure | None, list[np.ndarray]]:
+    def validate(
+        self, traj: Trajectory, should_stop: Callable[[], bool] | None = None
+    ) -> tuple[Failure | None, list[np.ndarray]]:
         """All checks before any motion; returns (first failure or None, joint path).
 
         SAFETY: keep every check. Add your cell's: tool orientation cones, keep-out zones,
-        self-collision, singularity distance.
+        self-collision, singularity distance. The node has already applied the executor's
+        safety envelope (bridge/envelope.py: duration, sample count, speed; the force
+        threshold lowered to its maximum). ``should_stop()`` is polled along the IK, so a stop
+        ends planning at once (failure kind ``stopped``).
         """
         failure = first_failure(traj, *self.workspace, self.max_tcp_speed_m_s)
         if failure is not None:
@@ -146,6 +151,8 @@ class HardwareExecutorTemplate(Executor):
         path = []
         lo, hi = self.joint_limits[:, 0], self.joint_limits[:, 1]
         for i, pose in enumerate(traj.poses):
+            if should_stop is not None and should_stop():
+                return Failure(i, "stopped", "stopped during planning"), []
             q_i = self.inverse_kinematics(np.asarray(pose), q)
             if q_i is None:
                 return Failure(i, "ik", f"pose {i} is unreachable"), []
@@ -162,9 +169,10 @@ class HardwareExecutorTemplate(Executor):
 
     def execute(self, traj: Trajectory, should_stop: Callable[[], bool]) -> Result:
         """Validate, stream setpoints at the trajectory's times, stop and retrace on contact."""
-        failure, path = self.validate(traj)
+        failure, path = self.validate(traj, should_stop)
         if failure is not None:
-            return self._result(traj, "rejected", failure.reason, None, 0.0, "none")
+            outcome = "fault" if failure.kind == "stopped" else "rejected"
+            return self._result(traj, outcome, failure.reason, None, 0.0, "none")
         self._halt.clear()
         with self._lock:
             self._mode, self._traj_id, self._progress = "executing", traj.trajectory_id, 0.0

@@ -53,7 +53,7 @@ from simulator.pose import (
     rotation_error,
 )
 from simulator.sim import ArmSim
-from simulator.validate import Verdict, jacobian_margins, validate_trajectory
+from simulator.validate import STOPPED_KIND, Verdict, jacobian_margins, validate_trajectory
 
 __all__ = [
     "DEFAULT_WORKSPACE",
@@ -305,7 +305,9 @@ class MujocoExecutor(Executor):
         )
         return self.sim.joints() if here else self.home_q
 
-    def _validate(self, traj: Trajectory, ik: IKSolver) -> Verdict:
+    def _validate(
+        self, traj: Trajectory, ik: IKSolver, should_stop: Callable[[], bool] | None = None
+    ) -> Verdict:
         return validate_trajectory(
             traj,
             ik,
@@ -313,6 +315,7 @@ class MujocoExecutor(Executor):
             self.max_tcp_speed,
             MAX_TCP_ANGULAR_SPEED,
             self._ik_start(traj),
+            should_stop,
         )
 
     def check(self, traj: Trajectory) -> CheckReply:
@@ -330,7 +333,24 @@ class MujocoExecutor(Executor):
         q_now = self.sim.joints()
         times = np.asarray(traj.times, dtype=float)  # (M,)
         t_plan = time.perf_counter()
-        verdict = self._validate(traj, self.ik)
+
+        def stop_now() -> bool:
+            return self._stop.is_set() or should_stop()
+
+        verdict = self._validate(traj, self.ik, stop_now)  # a stop ends planning too
+        if verdict.kind == STOPPED_KIND:
+            self._snap("stopped", None, 0.0, np.zeros(6))
+            return Result(
+                sender="mujoco",
+                trajectory_id=traj.trajectory_id,
+                run_id=traj.run_id,
+                attempt=traj.attempt,
+                outcome="fault",
+                reason="stopped on request during planning (nothing moved)",
+                distance_m=0.0,
+                final_joint_positions=q_now.tolist(),
+                homing="none",
+            )
         if verdict.plan is None:
             return _reject(traj, verdict.reason, q_now)
         plan = verdict.plan
@@ -349,9 +369,6 @@ class MujocoExecutor(Executor):
 
         def on_tick(k: int, wrench: np.ndarray) -> None:
             self._snap("executing", tid, min(1.0, (k + 1) / T), wrench)
-
-        def stop_now() -> bool:
-            return self._stop.is_set() or should_stop()
 
         self._snap("executing", tid, 0.0, np.zeros(6))
         out = follow(

@@ -22,7 +22,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from simulator.arm import DOF, JOINT_VEL_LIMITS
-from simulator.ik import IKSolver
+from simulator.ik import STOPPED, IKSolver
 from simulator.pose import absolute_rotations
 from simulator.sim import ArmSim
 
@@ -115,14 +115,18 @@ def plan_joints(
     R_ref: np.ndarray,
     q_start: np.ndarray,
     ik_dt: float = 0.02,
+    should_stop: Callable[[], bool] | None = None,
 ) -> tuple[JointPlan | None, str]:
     """IK along the path resampled every ``ik_dt`` s, warm-started from ``q_start`` (6,).
 
-    Returns the plan and ``""``, or None and the reason (``unreachable: ...``).
+    Returns the plan and ``""``, or None and the reason (``unreachable: ...``, or
+    :data:`simulator.ik.STOPPED` when ``should_stop()``, polled per IK node, turned True).
     """
     t, samples = resample(poses, times, ik_dt)
     rotations = absolute_rotations(samples[:, 3:], R_ref)  # (K, 3, 3)
-    res = ik.solve_path(samples[:, :3], rotations, q_start)
+    res = ik.solve_path(samples[:, :3], rotations, q_start, should_stop=should_stop)
+    if res.reason == STOPPED:
+        return None, STOPPED
     if not res.ok:
         k = res.failed_index
         where = f"at t = {t[k]:.3f} s, position {np.round(samples[k, :3], 4).tolist()}"

@@ -15,6 +15,7 @@ The solver owns a private ``MjData``: it never disturbs the simulation's state.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import NamedTuple
 
 import mujoco
@@ -24,7 +25,10 @@ from simulator.arm import DOF, JOINT_LIMITS
 from simulator.model import ArmModel
 from simulator.pose import rotation_error
 
-__all__ = ["IKResult", "IKSolver", "PathIKResult"]
+__all__ = ["STOPPED", "IKResult", "IKSolver", "PathIKResult"]
+
+STOPPED = "stopped on request during planning"
+"""The reason of a path solve that ``should_stop`` ended."""
 
 
 class IKResult(NamedTuple):
@@ -203,19 +207,24 @@ class IKSolver:
         *,
         max_jump: float = 0.5,
         first_restarts: int = 8,
+        should_stop: Callable[[], bool] | None = None,
     ) -> PathIKResult:
         """IK along samples ``positions`` (M, 3) m and ``rotations`` (M, 3, 3), warm-started.
 
         The first sample starts from ``q0`` (6,) (with random restarts if that fails); each
         next one from its predecessor's solution, which keeps the arm on one branch. A sample
         that does not converge, or whose solution jumps by more than ``max_jump`` rad in a joint
-        from the previous one (a branch flip), fails the path.
+        from the previous one (a branch flip), fails the path. ``should_stop()`` is polled
+        before every sample: when it turns True the solve ends at once with ``ok=False`` and
+        the reason ``STOPPED`` (a stop command preempts planning too).
         """
         M = len(positions)
         out = np.zeros((M, DOF))
         q_prev = np.asarray(q0, float)
         worst_p = worst_r = 0.0
         for k in range(M):
+            if should_stop is not None and should_stop():
+                return PathIKResult(out[:k], False, k, worst_p, worst_r, STOPPED)
             if k == 0:
                 res = self.solve(positions[0], rotations[0], q_prev, restarts=first_restarts)
             else:

@@ -14,6 +14,7 @@ from the IK nodes' times.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import NamedTuple
 
 import numpy as np
@@ -26,12 +27,15 @@ from simulator.follow import (
     plan_joints,
     slow_for_joint_limits,
 )
-from simulator.ik import IKSolver
+from simulator.ik import STOPPED, IKSolver
 from simulator.pose import quat_xyzw_to_matrix
 
-__all__ = ["SINGULAR_BELOW", "Verdict", "jacobian_margins", "validate_trajectory"]
+__all__ = ["SINGULAR_BELOW", "STOPPED_KIND", "Verdict", "jacobian_margins", "validate_trajectory"]
 
 SINGULAR_BELOW = 0.05
+STOPPED_KIND = "stopped"
+"""``Verdict.kind`` of a validation that a stop request ended (not a CheckReply kind: the
+trajectory was not found wanting, the executor was told to stop)."""
 """Smallest Jacobian singular value under which an IK failure counts as a singularity."""
 
 
@@ -76,11 +80,14 @@ def validate_trajectory(
     max_tcp_speed: float,
     max_tcp_angular_speed: float,
     q_start: np.ndarray,
+    should_stop: Callable[[], bool] | None = None,
 ) -> Verdict:
     """Check ``traj`` as the executor does before motion; IK warm-started from ``q_start`` (6,).
 
     ``workspace`` is a :class:`simulator.executor.Workspace`; ``max_tcp_speed`` (m/s) the
     executor's own ceiling (the trajectory's ``max_tcp_speed_m_s`` may only lower it).
+    ``should_stop()`` is polled along the IK (the long part): when it turns True the verdict
+    has kind :data:`STOPPED_KIND` at once.
     """
     poses = np.asarray(traj.poses, dtype=float)  # (M, 6)
     times = np.asarray(traj.times, dtype=float)  # (M,)
@@ -103,7 +110,9 @@ def validate_trajectory(
     if why:
         return _fail(_speed_sample(why), "speed", why)
     R_ref = quat_xyzw_to_matrix(quat)
-    plan, why = plan_joints(ik, poses, times, R_ref, q_start)
+    plan, why = plan_joints(ik, poses, times, R_ref, q_start, should_stop=should_stop)
+    if why == STOPPED:
+        return _fail(0, STOPPED_KIND, why)
     if plan is None:
         return _fail(_sample_at(times, _time_in(why)), _ik_kind(why), why)
     slowed, why = slow_for_joint_limits(plan)

@@ -9,6 +9,7 @@ from collections.abc import Callable, Iterator
 import pytest
 
 from bridge.conformance import run_checks
+from bridge.envelope import Envelope
 from bridge.mock import KinematicMockExecutor
 from bridge.node import ExecutorNode
 from protocol.messages import CheckReply, Result, Trajectory
@@ -34,6 +35,10 @@ def test_conformance_passes_against_mock_server_subprocess(
     assert server.returncode == 0, err
 
 
+WIDE = Envelope(max_tcp_speed_m_s=1e6)
+"""An envelope the too-fast path passes, so these tests reach the broken backend itself."""
+
+
 class _Reckless(KinematicMockExecutor):
     """A broken backend: skips validation, so it moves on anything."""
 
@@ -48,7 +53,7 @@ class _Reckless(KinematicMockExecutor):
 def reckless_node(port: int) -> Iterator[None]:
     """The reckless backend served in-process on the test port."""
     with open_session(make_config(port=port)) as session:
-        node = ExecutorNode(_Reckless(max_tcp_speed_m_s=1e9), CELL, session)
+        node = ExecutorNode(_Reckless(max_tcp_speed_m_s=1e9), CELL, session, envelope=WIDE)
         with node:
             yield
 
@@ -70,8 +75,10 @@ class _LyingCheck(KinematicMockExecutor):
 
 def test_conformance_fails_a_check_that_passes_everything(port: int) -> None:
     """The 'check answers without motion' rule fails when the dry run passes a too-fast path."""
-    with open_session(make_config(port=port)) as session:
-        with ExecutorNode(_LyingCheck(), CELL, session):
-            checks = {c.name: c for c in run_checks(session, CELL, timeout_s=10.0)}
+    with (
+        open_session(make_config(port=port)) as session,
+        ExecutorNode(_LyingCheck(), CELL, session, envelope=WIDE),
+    ):
+        checks = {c.name: c for c in run_checks(session, CELL, timeout_s=10.0)}
     assert checks["invalid trajectory is rejected without motion"].passed
     assert not checks["check answers without motion"].passed
