@@ -1,15 +1,21 @@
 """Running an executor as a process: the command-line flags every executor server shares and
 the serve loop (Zenoh session, ExecutorNode, SIGINT/SIGTERM). Used by the simulator server and
-the mock server; a hardware bridge's entry point can use it the same way."""
+the mock server; a hardware bridge's entry point can use it the same way.
+
+One executor per cell: when another executor's token is already on the cell the process
+refuses to serve, prints one line naming the cell and the other executor on stderr and exits
+with :data:`EXIT_CELL_TAKEN`. It looks before building its executor (a slow MuJoCo model or a
+hardware connection), so the refusal comes within a second of starting."""
 
 from __future__ import annotations
 
 import argparse
 import logging
+import sys
 from collections.abc import Callable
 
 from bridge.executor import Executor
-from bridge.node import ExecutorNode
+from bridge.node import CellTakenError, ExecutorNode, require_free_cell
 from protocol.liveliness import SILENCE_TIMEOUT_S
 from protocol.session import (
     add_session_arguments,
@@ -37,6 +43,10 @@ def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
     add_session_arguments(parser)
 
 
+EXIT_CELL_TAKEN = 3
+"""Exit code of an executor process that refused a cell another executor serves."""
+
+
 def setup_logging(args: argparse.Namespace) -> None:
     """Log to stderr at INFO, or DEBUG with ``-v``."""
     logging.basicConfig(
@@ -46,25 +56,36 @@ def setup_logging(args: argparse.Namespace) -> None:
 
 
 def serve_executor(
-    executor: Executor,
+    executor: Executor | Callable[[], Executor],
     args: argparse.Namespace,
     sender: str,
     on_ready: Callable[[], None] | None = None,
+    prog: str | None = None,
 ) -> int:
-    """Serve ``executor`` on ``args.cell`` until SIGINT/SIGTERM; returns the exit code 0.
+    """Serve ``executor`` on ``args.cell`` until SIGINT/SIGTERM; returns the exit code: 0, or
+    :data:`EXIT_CELL_TAKEN` when another executor already serves the cell.
 
-    ``on_ready`` runs once the node is declared (e.g. to log what is being served).
+    ``executor`` may be a factory, called only once the cell is known to be free (and its
+    errors propagate). ``on_ready`` runs once the node is declared (e.g. to log what is being
+    served). ``prog`` names the command in the refusal line (default: the sender).
     """
     stop = install_stop_handlers()
     with open_session(config_from_args(args, hub=True)) as session:
-        node = ExecutorNode(
-            executor,
-            args.cell,
-            session,
-            planner_timeout_s=args.planner_timeout,
-            require_planner=not args.no_require_planner,
-            sender=sender,
-        )
+        try:
+            require_free_cell(session, args.cell)
+            backend = executor if isinstance(executor, Executor) else executor()
+            node = ExecutorNode(
+                backend,
+                args.cell,
+                session,
+                planner_timeout_s=args.planner_timeout,
+                require_planner=not args.no_require_planner,
+                sender=sender,
+            )
+            node.start()
+        except CellTakenError as exc:
+            print(f"{prog or sender}: {exc}", file=sys.stderr)
+            return EXIT_CELL_TAKEN
         if on_ready is not None:
             on_ready()
         node.serve(stop)

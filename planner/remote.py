@@ -11,6 +11,10 @@ Faults are handled here, where the attempt's identity is known:
   run says so, waits for an executor to come back, reconfigures it, and re-sends the *same*
   trajectory id (results are idempotent by id, so an executor that already ran it answers from
   its cache, and a fresh one runs it anew);
+* before any such resend, after a fault (stop, watchdog, shutdown, a hardware error) or an
+  executor that went away, it sends ``home`` and waits for its reply (an executor answers it
+  once the arm is back at the start pose and idle): a real arm refuses a first pose away from
+  its TCP, and a fault leaves the arm where it stopped (docs/protocol.md section 6);
 * a result already in the store (a resumed run) is replayed without moving the arm.
 """
 
@@ -60,6 +64,9 @@ class ExecutorLink(Protocol):
         """The executor's dry-run verdict, or None (no answer, or no dry run offered)."""
 
 
+HOME_TIMEOUT_S = 300.0
+"""Longest wait for the reply to ``home``, s: it comes when the arm is back at the start,
+which may take as long as the motion it retraces."""
 TRANSIENT_REJECTIONS = ("busy", "no planner heartbeat")
 """Rejection reasons that mean "not now" (docs/protocol.md): the executor did not cache them,
 and the same trajectory id is re-sent once it can take it."""
@@ -67,6 +74,11 @@ and the same trajectory id is re-sent once it can take it."""
 
 class ExecutorRefusedError(PlannerError):
     """The executor rejected a trajectory or faulted in a way a retry cannot fix."""
+
+
+class ExecutorConflictError(ExecutorRefusedError):
+    """More than one executor serves the cell: the planner sends nothing (docs/protocol.md
+    section 8, one executor per cell); the message names them."""
 
 
 class RunStoppedError(PlannerError):
@@ -154,6 +166,9 @@ class RemoteFollower:
         self._seq = 0
         self._attempt = 0
         self._can_check: bool | None = None
+        self._must_home: str | None = None
+        self._resuming = True  # the first follow looks for an attempt interrupted earlier
+        """Why the arm must be homed before the next send (a fault, an executor that went)."""
 
     def _say(self, event: str, message: str) -> None:
         self.notify(event, message, self._attempt)
@@ -202,6 +217,32 @@ class RemoteFollower:
     def mark_unconfigured(self) -> None:
         """Force a reconfiguration before the next trajectory (e.g. a new executor process)."""
         self._configured = False
+
+    def home(self, why: str, timeout_s: float = HOME_TIMEOUT_S) -> None:
+        """Send ``home`` and wait for its reply: the arm is back at the start pose, idle.
+
+        ``busy`` (the executor still finishing) is retried until ``timeout_s``; any other
+        refusal, or no reply, ends the attempt (:class:`ExecutorRefusedError`): the arm is not
+        known to be where the next trajectory starts.
+        """
+        self._say("info", f"homing the arm before resending ({why})")
+        deadline = time.monotonic() + timeout_s
+        while True:
+            left = max(1.0, deadline - time.monotonic())
+            reply = self.link.command(Command(sender=self.sender, action="home"), timeout_s=left)
+            if reply is not None and reply.ok:
+                self._must_home = None
+                return
+            if reply is None:
+                if self.link.executor_status() == "gone":
+                    return  # a new executor will be homed when it comes (still _must_home)
+                raise ExecutorRefusedError(f"executor did not answer home within {left:.0f} s")
+            if reply.reason != "busy" and not reply.reason.startswith("busy"):
+                raise ExecutorRefusedError(f"executor could not home ({why}): {reply.reason}")
+            if time.monotonic() > deadline:
+                raise ExecutorRefusedError(f"executor stayed busy; home refused ({why})")
+            if self.stop.wait(0.1):
+                raise RunStoppedError("planner stopping while homing the arm")
 
     # -- one attempt ---------------------------------------------------------------------
 
@@ -263,6 +304,13 @@ class RemoteFollower:
             self._say("info", f"attempt {attempt}: result replayed from the run store")
             replayed = Result.model_validate(stored)
             return result_to_report(replayed, self._refusal_of(traj, replayed))
+        if self._resuming:
+            self._resuming = False
+            # A resumed run whose attempt was sent but never answered: the executor faulted it
+            # (the watchdog stops the arm when the planner goes) and the arm is where it
+            # stopped, or it finished it; either way homing first is safe.
+            if any(t.get("trajectory_id") == tid for t in self.store.trajectories(self.run_id)):
+                self._must_home = f"attempt {attempt} was interrupted before its result"
         self.store.record_trajectory(self.run_id, attempt, tid, traj.model_dump(mode="json"))
         result = self._send_until_answered(traj)
         self.store.record_result(
@@ -277,11 +325,17 @@ class RemoteFollower:
         deadline = time.monotonic() + self.result_timeout_s
         while True:
             self.wait_for_executor()
+            if self._must_home is not None:
+                self.home(self._must_home)
+                if self._must_home is not None:  # the executor went while asked: wait again
+                    continue
             self.link.send_trajectory(traj)
             result = self._await(traj.trajectory_id, deadline)
             if result is None:
-                # The executor went away mid-attempt: a new one needs the scene again.
+                # The executor went away mid-attempt: a new one needs the scene again, and its
+                # arm is wherever the old one left it.
                 self.mark_unconfigured()
+                self._must_home = "executor went away during the attempt"
                 continue
             if result.outcome == "rejected" and result.reason in TRANSIENT_REJECTIONS:
                 self.link.forget(traj.trajectory_id)
@@ -295,6 +349,7 @@ class RemoteFollower:
                 self._say("info", f"executor fault, retrying the attempt: {result.reason}")
                 self.link.forget(traj.trajectory_id)
                 self.mark_unconfigured()
+                self._must_home = f"fault: {result.reason}"
                 continue
             return result
 

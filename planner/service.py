@@ -125,6 +125,14 @@ class PlannerNode:
             if event is None or event.query is None:
                 continue
             if not isinstance(event.msg, JobRequest):
+                # An empty payload decodes to no message: answer it (docs/protocol.md section
+                # 2) rather than leave the client waiting out its timeout.
+                log.warning("refusing a job query without a JobRequest payload")
+                try:
+                    event.query.reply_err(b"job query needs a JobRequest payload (got none)")
+                    event.query.drop()
+                except Exception:
+                    log.exception("could not answer a job query without payload")
                 continue
             try:
                 answer = self._accept(event.msg)

@@ -7,6 +7,12 @@ results are logged with the reason and dropped; the run goes on.
 Memory is bounded whatever arrives on the result key: a result is kept only for a trajectory
 id this link sent (the last ``MAX_EXPECTED`` ids), at most ``MAX_RESULTS`` of them (the oldest
 go first); a result for any other id (forged, or for another planner) is counted and dropped.
+
+One executor per cell: two executors on one cell would both run every trajectory. Their
+liveliness tokens share one key (Zenoh reports a key, not how many tokens hold it), so before
+each trajectory the link asks ``executor/info`` of *every* queryable on the cell (replies not
+merged) and refuses to send, naming each executor, when more than one answers
+(:class:`~planner.remote.ExecutorConflictError`).
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ from collections import OrderedDict
 
 import zenoh
 
+from planner.remote import ExecutorConflictError
 from protocol import keys
 from protocol.codec import decode
 from protocol.errors import ProtocolError
@@ -31,6 +38,37 @@ MAX_RESULTS = 64
 """Results kept at most (one run waits on one at a time; the rest is recent history)."""
 MAX_EXPECTED = 256
 """Trajectory ids sent whose result is still accepted (a run has at most a few dozen)."""
+CENSUS_TIMEOUT_S = 1.0
+"""Longest wait for the executors' info replies before a trajectory is sent, s (the query ends
+as soon as every executor on the cell has answered: about a millisecond on loopback)."""
+
+
+def executor_census(
+    session: zenoh.Session, cell: str, timeout_s: float = CENSUS_TIMEOUT_S
+) -> list[str]:
+    """One line per executor that answers ``executor/info`` on ``cell``: every queryable is
+    asked and the replies are not merged, so two executors give two lines (robot, sender,
+    scene and the replier's Zenoh id)."""
+    replies = session.get(
+        keys.info(cell),
+        timeout=timeout_s,
+        target=zenoh.QueryTarget.ALL,
+        consolidation=zenoh.ConsolidationMode.NONE,
+    )
+    seen = []
+    for rep in replies:
+        zid = str(rep.replier_id.zid) if rep.replier_id is not None else "unknown"
+        if rep.ok is None:
+            seen.append(f"an executor answering info with an error (zenoh id {zid})")
+            continue
+        try:
+            info = decode(rep.ok.payload.to_bytes(), ExecutorInfo)
+        except ProtocolError as exc:
+            seen.append(f"an executor with a malformed info reply ({exc}; zenoh id {zid})")
+            continue
+        scene = f", scene {info.scene}" if info.scene else ""
+        seen.append(f"robot {info.robot} (sender {info.sender!r}{scene}, zenoh id {zid})")
+    return seen
 
 
 class ZenohExecutorLink:
@@ -83,7 +121,17 @@ class ZenohExecutorLink:
             return True
 
     def send_trajectory(self, trajectory: Trajectory) -> None:
-        """Publish ``trajectory`` (reliable, blocking under congestion); expect its result."""
+        """Publish ``trajectory`` (reliable, blocking under congestion); expect its result.
+
+        Raises :class:`~planner.remote.ExecutorConflictError`, sending nothing, when more
+        than one executor answers on the cell.
+        """
+        seen = executor_census(self.session, self.cell)
+        if len(seen) > 1:
+            raise ExecutorConflictError(
+                f"cell {self.cell!r} has {len(seen)} executors: {'; '.join(seen)}; refusing to "
+                f"send {trajectory.trajectory_id} (each would run it): stop all but one"
+            )
         with self._cond:
             self._expected[trajectory.trajectory_id] = None
             self._expected.move_to_end(trajectory.trajectory_id)

@@ -54,6 +54,8 @@ __all__ = [
     "scene_xml_path",
 ]
 
+DEFAULT_SCENE_XML = "scene.xml"
+"""The scene file a task without ``scene_xml`` uses when its folder has one."""
 SCENES_DIR = Path(__file__).resolve().parent
 """The folder holding one sub-folder per scene (``<name>/task.json`` + ``<name>/scene.xml``)."""
 
@@ -175,12 +177,13 @@ class TaskSpec(_Strict):
 
     name: str = Field(pattern=r"^[a-z][a-z0-9_]*$")
     description: str = ""
-    scene_xml: str = "scene.xml"
-    """MJCF of the obstacles, relative to the task file's folder."""
+    scene_xml: str | None = None
+    """MJCF of the obstacles, relative to the task file's folder; simulation only. None:
+    ``scene.xml`` in that folder if there is one, else no scene (a hardware cell's task)."""
     reference_quat_xyzw: QuatXYZW
     control_points: list[Pose] = Field(min_length=2)
     """Taught start, via..., goal poses (N x 6, base frame, rotation vectors rel. R_ref)."""
-    params: str
+    params: str = "auto"
     """Name of the parameter preset in ``planner.params``: a Table 1 preset (named after the
     paper's scenes) or ``"auto"`` (widths derived from the held object)."""
     param_overrides: dict[str, Any] = Field(default_factory=dict)
@@ -191,7 +194,9 @@ class TaskSpec(_Strict):
     """Table 3 noise level for this task (N and N·m, per wrench component)."""
     paper: PaperFigures | None = None
     """The paper's figures (Tables 2 and 3) for its three tasks; None for our own scenes."""
-    held_object: list[HeldGeom] = Field(min_length=1)
+    held_object: list[HeldGeom] = Field(default_factory=list)
+    """The held object's geoms (MuJoCo sizes); simulation only, and the size the ``auto``
+    preset starts from. Empty: a hardware cell's task (``auto`` then sizes from contacts)."""
     perturbation: Perturbation | None = None
     dynamics: CartDynamics | None = None
     clearing_control_points: list[Pose] | None = None
@@ -234,9 +239,12 @@ class TaskSpec(_Strict):
         return self._task_dir
 
     def scene_xml_path(self) -> Path:
-        """Absolute path of this task's scene MJCF."""
+        """Absolute path of this task's scene MJCF; TaskError for a task without one."""
         base = self._task_dir if self._task_dir is not None else SCENES_DIR / self.name
-        return (base / self.scene_xml).resolve()
+        path = (base / (self.scene_xml or DEFAULT_SCENE_XML)).resolve()
+        if self.scene_xml is None and not path.is_file():
+            raise TaskError(f"task {self.name} has no scene ({path} does not exist)")
+        return path
 
 
 def list_scenes() -> list[str]:
@@ -279,7 +287,7 @@ def load_task(name_or_path: str | Path) -> TaskSpec:
             lines.append(f"  {where}: {err['msg']}")
         raise TaskError("\n".join(lines)) from exc
     task._task_dir = path.resolve().parent
-    if not task.scene_xml_path().is_file():
+    if task.scene_xml is not None and not task.scene_xml_path().is_file():
         raise TaskError(f"{path}: scene file {task.scene_xml_path()} does not exist")
     return task
 

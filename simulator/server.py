@@ -17,6 +17,7 @@ import argparse
 import logging
 import sys
 
+from bridge.executor import Executor
 from bridge.serve import add_executor_arguments, serve_executor, setup_logging
 
 __all__ = ["add_arguments", "run"]
@@ -54,31 +55,47 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Serve the simulator until SIGINT/SIGTERM; returns the exit code."""
     setup_logging(args)
-    # Heavy imports here, so `touchpath sim --help` stays quick.
-    from simulator.executor import MujocoExecutor
-
     if args.noise is not None and not args.noise >= 0.0:
         print(f"touchpath sim: --noise must be >= 0, got {args.noise}", file=sys.stderr)
         return 2
-    try:
-        executor = MujocoExecutor(
-            args.scene,
-            seed=args.seed,
-            noise_sigma=args.noise,
-            realtime=args.realtime,
-            homing=args.homing,
+    if args.scene is not None:
+        from scenes.task import TaskError, load_task  # light: pydantic only
+
+        try:
+            load_task(args.scene)  # a bad scene is refused before anything goes on the bus
+        except TaskError as exc:
+            print(f"touchpath sim: {exc}", file=sys.stderr)
+            return 2
+    built: list[Executor] = []
+
+    def build() -> Executor:
+        # Called once the cell is known to be free: a second simulator on a cell is refused
+        # before it spends a second on MuJoCo. Heavy imports here, so `touchpath sim --help`
+        # stays quick.
+        from simulator.executor import MujocoExecutor
+
+        built.append(
+            MujocoExecutor(
+                args.scene,
+                seed=args.seed,
+                noise_sigma=args.noise,
+                realtime=args.realtime,
+                homing=args.homing,
+            )
         )
-    except (ValueError, OSError) as exc:  # TaskError is a ValueError
-        print(f"touchpath sim: {exc}", file=sys.stderr)
-        return 2
+        return built[0]
 
     def ready() -> None:
         log.info(
             "simulator serving scene %s (seed %d, noise %.3g) on cell %r",
             args.scene or "(bare arm)",
             args.seed,
-            executor.noise_sigma,
+            getattr(built[0], "noise_sigma", 0.0),
             args.cell,
         )
 
-    return serve_executor(executor, args, "mujoco", ready)
+    try:
+        return serve_executor(build, args, "mujoco", ready, prog="touchpath sim")
+    except (ValueError, OSError) as exc:  # TaskError is a ValueError
+        print(f"touchpath sim: {exc}", file=sys.stderr)
+        return 2

@@ -1,0 +1,56 @@
+"""One executor per cell, with real processes: a second `touchpath sim` on a cell refuses to
+serve within a second and names the cell and the first executor (docs/protocol.md section 8)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+from collections.abc import Callable
+
+import pytest
+
+from bridge.client import ExecutorClient
+from bridge.serve import EXIT_CELL_TAKEN
+from protocol.session import make_config, open_session
+
+CELL = "solo"
+
+Spawn = Callable[..., subprocess.Popen[str]]
+
+
+@pytest.mark.integration
+def test_a_second_simulator_on_a_cell_refuses_within_1_s_naming_the_first(
+    port: int, spawn: Spawn
+) -> None:
+    """The first `touchpath sim` serves; the second exits with EXIT_CELL_TAKEN and one line
+    naming the cell and the robot already serving it; the first keeps serving."""
+    flags = ("--cell", CELL, "--port", str(port))
+    first = spawn("-m", "touchpath.cli", "sim", "--scene", "part_extraction", *flags)
+    with open_session(make_config(port=port)) as session:
+        with ExecutorClient(session, CELL, heartbeat=False) as client:
+            assert client.wait_executor(60.0), "the first simulator never came up"
+            t0 = time.monotonic()
+            second = spawn("-m", "touchpath.cli", "sim", *flags)
+            _out, err = second.communicate(timeout=30)
+            took = time.monotonic() - t0
+            assert second.returncode == EXIT_CELL_TAKEN, err
+            line = err.strip().splitlines()[-1]
+            assert line.startswith("touchpath sim: cell 'solo' already has an executor"), err
+            assert "robot touchpath-paper-6dof" in line and "scene part_extraction" in line
+            print(f"second simulator refused {took:.2f} s after its start: {line}")
+            assert took < 1.0 + _python_start_s(), took
+            assert client.info().scene == "part_extraction"  # the first is untouched
+    assert first.poll() is None
+
+
+def _python_start_s() -> float:
+    """This machine's interpreter start-up plus the imports of `touchpath sim` before its
+    session opens (measured, so the 1 s target is on the refusal itself)."""
+    t0 = time.monotonic()
+    subprocess.run(
+        [sys.executable, "-c", "import zenoh, touchpath.cli, bridge.serve, simulator.server"],
+        check=True,
+        capture_output=True,
+    )
+    return time.monotonic() - t0
