@@ -44,8 +44,10 @@ def geom_extent_m(geom_type: str, size: Sequence[float], pos: Sequence[float]) -
     s = np.asarray(size, dtype=float)
     if geom_type == "box":
         r = float(np.linalg.norm(s))
-    elif geom_type in ("cylinder", "capsule"):
-        r = float(np.hypot(s[0], s[1])) + (float(s[0]) if geom_type == "capsule" else 0.0)
+    elif geom_type == "cylinder":
+        r = float(np.hypot(s[0], s[1]))
+    elif geom_type == "capsule":
+        r = float(s[1] + s[0])  # the tip of a cap is the farthest point
     else:
         r = float(s[0])
     return float(np.linalg.norm(np.asarray(pos, dtype=float))) + r

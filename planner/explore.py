@@ -89,8 +89,8 @@ def explored_contacts(contacts: Sequence[Contact], modes: Sequence[int]) -> list
 
 
 def rotation_change(X_old: Array, X_new: Array) -> float:
-    """Largest rotation (rad) between corresponding control points of two paths (N, 6);
-    0 when their numbers of points differ only by an insertion (compared on common rows)."""
+    """Largest rotation (rad) between corresponding control points (rows by index) of two
+    paths (N, 6) and (N', 6), over their common rows."""
     n = min(len(X_old), len(X_new))
     a = Rotation.from_rotvec(np.asarray(X_old, dtype=float)[:n, 3:])
     b = Rotation.from_rotvec(np.asarray(X_new, dtype=float)[:n, 3:])

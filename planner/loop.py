@@ -148,6 +148,12 @@ class LoopState:
     """Why the run failed, when it did."""
     X_moved: Array | None = None
     """The last path the arm actually moved along (a refused path falls back to it)."""
+    X_init_moved: Array | None = None
+    """X_init as it was when X_moved was followed (the two fall back together)."""
+
+    def __post_init__(self) -> None:
+        # One axis mode per contact (states built or stored before exploration have none).
+        self.axis_modes += [0] * (len(self.contacts) - len(self.axis_modes))
 
     @classmethod
     def start(cls, X_init: Array, method: str = "proposed") -> LoopState:
@@ -181,30 +187,34 @@ class LoopState:
             "phase": self.phase,
             "method": self.method,
             "avoid": self.avoid.to_list(),
-            "axis_modes": list(self.axis_modes),
+            "axis_modes": self.axis_modes + [0] * (len(self.contacts) - len(self.axis_modes)),
             "replans": self.replans,
             "reason": self.reason,
             "X_moved": None if self.X_moved is None else self.X_moved.tolist(),
+            "X_init_moved": None if self.X_init_moved is None else self.X_init_moved.tolist(),
         }
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> LoopState:
         """Inverse of :meth:`to_dict` (states stored before re-planning existed load too)."""
-        moved = data.get("X_moved")
+        moved, moved_init = data.get("X_moved"), data.get("X_init_moved")
+        contacts = contacts_from_json(data["contacts"])
+        modes = [int(m) for m in data.get("axis_modes", [])]
         return cls(
             X=np.array(data["X"], dtype=float),
             X_init=np.array(data["X_init"], dtype=float),
-            contacts=contacts_from_json(data["contacts"]),
+            contacts=contacts,
             attempt=int(data["attempt"]),
             history=[AttemptRecord(**r) for r in data["history"]],
             status=data["status"],
             phase=data["phase"],
             method=data["method"],
             avoid=AvoidSet.from_list(data.get("avoid")),
-            axis_modes=[int(m) for m in data.get("axis_modes", [])],
+            axis_modes=modes,
             replans=int(data.get("replans", 0)),
             reason=str(data.get("reason", "")),
             X_moved=None if moved is None else np.array(moved, dtype=float),
+            X_init_moved=None if moved_init is None else np.array(moved_init, dtype=float),
         )
 
     def to_json(self) -> str:
@@ -284,14 +294,14 @@ def run_correction_loop(
             )
             st.history.append(rec)
             if out.refused is not None:
-                _on_refused(st, out.refused, max_replans)
+                _on_refused(st, out.refused, max_replans, emit)
             elif out.reached:
                 st.status = "reached"
             elif out.contact is None:
                 st.status = "failed"
                 st.reason = "the executor faulted"
             else:
-                st.X_moved = st.X.copy()
+                st.X_moved, st.X_init_moved = st.X.copy(), st.X_init.copy()
                 st.contacts.append(out.contact)
                 st.axis_modes.append(st.axis_modes[-1] if st.axis_modes else 0)
                 if method_explores(st) and should_reverse(st.contacts, st.axis_modes):
@@ -301,7 +311,7 @@ def run_correction_loop(
             continue
         prm = params_for(st.contacts) if params_for is not None else params
         rep = _replan(st, prm, ik, optimizer, checker, max_replans, emit)
-        rec = st.history[-1]
+        rec = _last_moved(st)
         if rep is None:
             st.status = "failed"
             emit(LoopEvent("corrected", st, rec))
@@ -345,23 +355,42 @@ def _similar(a: Contact, b: Contact) -> bool:
     return float(a.moment @ b.moment / (na * nb)) > SIMILAR_COS
 
 
-def _on_refused(st: LoopState, refused: Infeasible, max_replans: int) -> None:
+def _last_moved(st: LoopState) -> AttemptRecord:
+    """The newest record of a follow that moved (its correction's figures go there), else
+    the newest record."""
+    for r in reversed(st.history):
+        if not r.rejected:
+            return r
+    return st.history[-1]
+
+
+def _on_refused(
+    st: LoopState, refused: Infeasible, max_replans: int, emit: Callable[[LoopEvent], None]
+) -> None:
     """A path refused before motion: learn its failing pose and re-plan from the last path
-    that moved (or end the run when this correction has used up its re-plans)."""
-    st.avoid.add(refused.pose)
-    st.replans += 1
-    st.attempt += 1  # a trajectory id is spent even when the path never moved
-    prev = st.history[-2] if len(st.history) >= 2 else None
-    used = (prev.replans if prev is not None else 0) + 1
-    if prev is not None:
-        prev.replans = used
-    if used > max_replans or (st.X_moved is None and not st.contacts):
+    that moved (or end the run when this correction has used up its re-plans). Its
+    trajectory id is spent: the correction that follows moves on to the next attempt."""
+    rec = _last_moved(st)
+    moved_before = not rec.rejected
+    used = (rec.replans if moved_before else 0) + 1
+    if used > max_replans or st.X_moved is None or not st.contacts:
         st.status = "failed"
         st.reason = f"executor refused the path ({refused.kind}): {refused.reason}"
         return
-    if st.X_moved is not None:
-        st.X = st.X_moved.copy()
+    st.avoid.add(refused.pose)
+    st.replans += 1
+    rec.replans = used
+    st.X = st.X_moved.copy()
+    if st.X_init_moved is not None:
+        st.X_init = st.X_init_moved.copy()
     st.phase = "correct"
+    emit(
+        LoopEvent(
+            "replanned", st, rec,
+            f"re-plan {used}/{max_replans}: executor refused attempt {st.attempt} before "
+            f"moving ({refused.kind})",
+        )
+    )  # fmt: skip
 
 
 def _replan(
@@ -386,7 +415,7 @@ def _replan(
     ``max_replans`` re-plans found nothing the executor accepts.
     """
     base = st.X.copy()
-    rec = st.history[-1]
+    rec = _last_moved(st)
 
     def run_correct(insertion: bool = True) -> CorrectionReport:
         contacts = explored_contacts(st.contacts, st.axis_modes)
@@ -395,10 +424,22 @@ def _replan(
             guards=st.avoid.array(), insertion=insertion,
         )  # fmt: skip
 
-    rep = run_correct()
+    def candidate(n: int) -> CorrectionReport:
+        # A deterministic function of the state, so a resumed re-plan proposes the same path.
+        if n <= max_replans - 2:
+            return run_correct()
+        full = run_correct(insertion=False)
+        if full.X_opt.shape != base.shape:
+            return full
+        # Shorten the step from the path that moved towards the optimum (no insertion).
+        share = 0.5 ** (n - (max_replans - 2))
+        X_step = base + share * (full.X_opt - base)
+        return replace(full, X=X_step, X_init=st.X_init.copy(), X_opt=X_step, inserted=False)
+
+    n = rec.replans
+    rep = candidate(n)
     if checker is None:
         return rep
-    n = rec.replans
     while True:
         bad = checker(rep.X, st.attempt + 1)
         if bad is None:
@@ -417,7 +458,7 @@ def _replan(
         explored = (
             turned
             and method_explores(st)
-            and st.contacts
+            and bool(st.contacts)
             and _next_mode(st, len(st.contacts) - 1, group=False)
         )
         emit(
@@ -427,10 +468,4 @@ def _replan(
                 f"{bad.sample}" + (", trying another rotation" if explored else ""),
             )
         )  # fmt: skip
-        if n <= max_replans - 2 or rep.X_opt.shape != base.shape:
-            rep = run_correct()
-            continue
-        # Shorten the step from the path that moved towards this optimum (no insertion).
-        share = 0.5 ** (n - (max_replans - 2))
-        X_step = base + share * (rep.X_opt - base)
-        rep = replace(rep, X=X_step, X_init=st.X_init.copy(), X_opt=X_step, inserted=False)
+        rep = candidate(n)

@@ -75,13 +75,15 @@ class FollowOutcome(NamedTuple):
 def check_tcp_speed(
     poses: np.ndarray, times: np.ndarray, max_speed: float, max_angular_speed: float
 ) -> str:
-    """Reason string if a segment's TCP speed exceeds ``max_speed`` (m/s) or its rotation
-    rate exceeds ``max_angular_speed`` (rad/s), else ``""``. ``poses`` (M, 6), ``times`` (M,).
+    """Reason string naming the first segment whose TCP speed exceeds ``max_speed`` (m/s)
+    or whose rotation rate exceeds ``max_angular_speed`` (rad/s), else ``""``.
+    ``poses`` (M, 6), ``times`` (M,).
     """
     dt = np.diff(times)  # (M-1,)
     lin = np.linalg.norm(np.diff(poses[:, :3], axis=0), axis=1) / dt
-    k = int(np.argmax(lin))
-    if lin[k] > max_speed * SPEED_TOLERANCE:
+    over = np.flatnonzero(lin > max_speed * SPEED_TOLERANCE)
+    k = int(over[0]) if len(over) else 0
+    if len(over):
         return (
             f"over speed: TCP speed {lin[k]:.3g} m/s between samples {k} and {k + 1} exceeds "
             f"the limit {max_speed:.3g} m/s"
@@ -89,8 +91,9 @@ def check_tcp_speed(
     rots = Rotation.from_rotvec(poses[:, 3:])
     # R_{k+1} R_k^T = Rot(r_{k+1}) Rot(r_k)^T: the reference orientation cancels.
     ang = (rots[1:] * rots[:-1].inv()).magnitude() / dt
-    k = int(np.argmax(ang))
-    if ang[k] > max_angular_speed * SPEED_TOLERANCE:
+    over = np.flatnonzero(ang > max_angular_speed * SPEED_TOLERANCE)
+    k = int(over[0]) if len(over) else 0
+    if len(over):
         return (
             f"over speed: TCP rotation rate {ang[k]:.3g} rad/s between samples {k} and {k + 1} "
             f"exceeds the limit {max_angular_speed:.3g} rad/s"

@@ -142,13 +142,6 @@ def test_extent_of_a_centred_primitive_is_its_bounding_radius(
     assert far == pytest.approx(radius, rel=1e-9)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="planner/auto_params.py geom_extent_m: a capsule's extent is hypot(r, h) + r, but "
-    "its farthest point from its centre is the cap tip at h + r (MuJoCo size = radius, "
-    "half-length of the cylinder part); over-estimates L, up to twice for a short capsule "
-    "(fix: s[1] + s[0])",
-)
 def test_extent_of_a_centred_capsule_is_its_tip_distance() -> None:
     """A capsule of radius r and half-length h at the TCP reaches h + r, its cap's tip."""
     assert geom_extent_m("capsule", [0.03, 0.1], [0.0, 0.0, 0.0]) == pytest.approx(0.13)

@@ -201,20 +201,3 @@ def test_rotation_change_is_the_largest_rotation_between_matching_control_points
     longer = np.vstack([Y, [1.0, 0, 0, 0, 0, 2.0]])
     assert rotation_change(X, longer) == pytest.approx(0.5, abs=1e-12)
     assert rotation_change(X[:0], Y[:0]) == 0.0
-
-
-@pytest.mark.xfail(
-    strict=True,
-    reason="planner/explore.py rotation_change: the docstring promises 0 for paths that "
-    "differ only by an inserted control point, but it compares rows by index, so every row "
-    "after the insertion is compared with its predecessor (fix the docstring and delete "
-    "this test, or skip the inserted row)",
-)
-def test_rotation_change_is_zero_for_a_path_that_differs_only_by_an_insertion() -> None:
-    """A path with one control point inserted (the others unchanged) has rotation change 0,
-    as the docstring says."""
-    X = np.zeros((3, 6))
-    X[:, 0] = [0.0, 0.3, 0.6]
-    X[:, 5] = [0.0, 0.8, 0.0]
-    inserted = np.vstack([X[:1], 0.5 * (X[0] + X[1]), X[1:]])  # a new row 1
-    assert rotation_change(X, inserted) == 0.0

@@ -12,6 +12,7 @@ from numpy.typing import NDArray
 
 from planner.contact import Contact
 from planner.correction import correct
+from planner.explore import explored_contacts
 from planner.guards import AvoidSet
 from planner.loop import (
     MAX_REPLANS,
@@ -193,24 +194,24 @@ def test_max_replans_is_the_loops_limit_per_correction() -> None:
     assert len(f.checked) == 3 and "(ik)" in res.state.reason
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="planner/loop.py _replan (the step shortening at the end): rep is replaced by the "
-    "halved step (X_opt=X_step), so the last re-plan moves a quarter of the way from the "
-    "halved path, i.e. an eighth of the way to the optimum, not the quarter the docstring "
-    "promises",
-)
 def test_the_last_two_replans_move_half_then_a_quarter_of_the_way_to_the_optimum() -> None:
     """Re-plans MAX_REPLANS-1 and MAX_REPLANS shorten the step: the path moves half, then a
-    quarter of the way from the path that moved to the last optimum (_replan's docstring)."""
+    quarter of the way from the path that moved to the optimum of the correction with every
+    pose avoided so far (no insertion), as _replan's docstring says."""
     X0, ex = wall_scene()
     f = RefuseAllChecks(ex)
-    run_correction_loop(X0, PE, f)
-    optimum = f.checked[MAX_REPLANS - 2]  # the last full correction (not inserted here)
-    assert optimum.shape == X0.shape
-    half, quarter = f.checked[MAX_REPLANS - 1], f.checked[MAX_REPLANS]
-    np.testing.assert_allclose(half - X0, 0.5 * (optimum - X0), atol=1e-15)
-    np.testing.assert_allclose(quarter - X0, 0.25 * (optimum - X0), atol=1e-15)
+    states: list[LoopState] = []
+
+    def keep(event: LoopEvent) -> None:
+        if event.kind == "replanned":
+            states.append(LoopState.from_json(event.state.to_json()))
+
+    run_correction_loop(X0, PE, f, on_event=keep)
+    for n, share in ((MAX_REPLANS - 1, 0.5), (MAX_REPLANS, 0.25)):
+        st = states[n - 1]  # the state right before candidate n was proposed
+        contacts = explored_contacts(st.contacts, st.axis_modes)
+        full = correct(X0, st.X_init, contacts, PE, guards=st.avoid.array(), insertion=False)
+        np.testing.assert_allclose(f.checked[n] - X0, share * (full.X_opt - X0), atol=1e-15)
 
 
 def test_a_rejected_follow_is_replanned_from_the_path_that_moved() -> None:
@@ -249,13 +250,6 @@ def test_a_rejected_follow_is_replanned_from_the_path_that_moved() -> None:
     assert not np.array_equal(f.calls[2][1], f.calls[1][1])
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="planner/loop.py _on_refused: the per-correction count is read from "
-    "history[-2], which after a second rejection is the previous rejected record (replans "
-    "0), so 'used' never exceeds 1 and an executor that rejects every path makes the loop "
-    "re-plan forever (rejected follows are not attempts either)",
-)
 def test_rejections_of_every_corrected_path_end_failed_after_max_replans() -> None:
     """An executor that rejects every corrected path (no dry run) ends the run "failed"
     after MAX_REPLANS re-plans of the first correction, naming the rejection's kind."""
@@ -267,13 +261,6 @@ def test_rejections_of_every_corrected_path_end_failed_after_max_replans() -> No
     assert len(f.calls) == 1 + MAX_REPLANS + 1  # taught, re-plans, the last refused one
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="planner/loop.py _replan after _on_refused: the re-plan's report is stored on the "
-    "rejected record (st.history[-1]), so LoopState.corrections counts re-plans and no longer "
-    "equals the number of contacts (run_correction_loop's docstring; MAX_REPLANS says "
-    "re-plans are not corrections)",
-)
 def test_a_rejection_replan_is_not_counted_as_a_correction() -> None:
     """After a rejected follow and its re-plan, corrections still equals the contacts."""
     X0, ex = wall_scene()
@@ -283,12 +270,6 @@ def test_a_rejection_replan_is_not_counted_as_a_correction() -> None:
     assert res.corrections == len(res.state.contacts)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="planner/loop.py _on_refused restores st.X = st.X_moved but not the X_init that "
-    "went with it: after a correction that inserted a control point, X has N rows and X_init "
-    "N + 1, and the re-plan's correct() raises PlannerError (X and X_init must both be (N, 6))",
-)
 def test_a_rejected_path_that_gained_a_control_point_is_replanned() -> None:
     """A two-point taught path gets a via point in its first correction; when the executor
     rejects that path, the loop re-plans from the two-point path and reaches the goal."""
@@ -299,12 +280,6 @@ def test_a_rejected_path_that_gained_a_control_point_is_replanned() -> None:
     assert res.state.X_init.shape == res.state.X.shape
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="planner/loop.py _on_refused emits no 'replanned' event: docs/protocol.md (5.8, "
-    "JobEvent) says 'replanned' covers a path refused by the dry run 'or a rejection', but "
-    "the service only learns of a rejection re-plan through 'followed'/'corrected'",
-)
 def test_a_rejection_replan_is_announced_as_replanned() -> None:
     """A re-plan after an executor's rejection emits a "replanned" event, as one after a
     refused dry run does."""
@@ -349,12 +324,13 @@ def _old_format(state: LoopState) -> dict[str, Any]:
 
 
 def test_a_state_stored_before_replanning_existed_still_loads() -> None:
-    """A stored state without the new keys loads with nothing avoided, no modes, no
+    """A stored state without the new keys loads with nothing avoided, mode 0 per contact, no
     re-plans, no reason and no moved path, and keeps everything it had."""
     st = _replanned_run()
     old = _old_format(st)
     back = LoopState.from_dict(old)
-    assert back.avoid.rows == [] and back.axis_modes == [] and back.replans == 0
+    assert back.avoid.rows == [] and back.replans == 0
+    assert back.axis_modes == [0] * len(st.contacts)  # padded: one mode per contact
     assert back.reason == "" and back.X_moved is None
     np.testing.assert_array_equal(back.X, st.X)
     assert back.contacts == st.contacts and back.status == st.status
@@ -362,12 +338,6 @@ def test_a_state_stored_before_replanning_existed_still_loads() -> None:
     assert all(not r.rejected and r.replans == 0 for r in back.history)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="planner/loop.py LoopState.from_dict loads an old state with contacts but "
-    "axis_modes=[]; _next_mode then indexes axis_modes[len(contacts) - 1] and raises "
-    "IndexError (pad axis_modes with 0 to len(contacts) on load)",
-)
 def test_a_state_stored_before_replanning_existed_resumes_with_a_dry_run() -> None:
     """An old-format state (slot scene, a contact awaiting its correction) resumed with a
     follower whose dry run refuses the first correction (which turns the bar) re-plans and
@@ -460,13 +430,6 @@ class NearTaught:
         return self.ex.follow(X, attempt)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="planner/loop.py _replan: the step shortening of the last two re-plans works on "
-    "the optimum held in a local variable; a state saved at the 4th 'replanned' event does "
-    "not carry it, so the resumed loop runs a fresh correction and shortens that instead, "
-    "ending elsewhere than the uninterrupted run",
-)
 def test_a_loop_resumed_during_step_shortening_ends_where_an_uninterrupted_one_does() -> None:
     """Interrupted at its 4th "replanned" event (the step-shortening phase), the resumed
     loop ends with the X of an uninterrupted run."""

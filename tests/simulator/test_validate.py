@@ -136,12 +136,6 @@ def test_too_fast_path_fails_as_speed(executor: MujocoExecutor, task: TaskSpec) 
     assert "over speed" in reply.reason
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="simulator/follow.py check_tcp_speed reports the fastest segment (np.argmax), not "
-    "the first over the limit, so CheckReply.sample_index is not the 'first failing sample' "
-    "docs/protocol.md 5.9 defines (fix: the first k with lin[k] > limit, e.g. np.flatnonzero)",
-)
 def test_too_fast_path_fails_at_its_first_segment_over_the_limit(
     executor: MujocoExecutor, task: TaskSpec
 ) -> None:
