@@ -19,7 +19,7 @@ help:
 	@echo "make setup   create .venv with uv (installs uv when missing)"
 	@echo "make test    set up, then run the whole test suite"
 	@echo "make lint    ruff check, ruff format --check, mypy"
-	@echo "make up      start the simulator server and the planner service (SCENE=, CELL=)"
+	@echo "make up      start the simulator server and the planner service (SCENE=, CELL=, SECURE=DIR)"
 	@echo "make demo    start both services, correct the three paper tasks, write runs/"
 
 # The stamp makes a repeated `make setup` a no-op unless the lock or the project changed.
@@ -45,9 +45,10 @@ lint: setup
 	$(BIN)/ruff format --check .
 	$(BIN)/mypy
 
-# Both services of one cell in the foreground; Ctrl-C stops both.
+# Both services of one cell in the foreground; Ctrl-C stops both. Plain loopback TCP for
+# development; SECURE=DIR (a `touchpath certs --out DIR` folder) for mutual TLS and access control.
 up: setup
-	$(BIN)/touchpath up --scene $(SCENE) --cell $(CELL)
+	$(BIN)/touchpath up --scene $(SCENE) --cell $(CELL)$(if $(SECURE), --secure $(SECURE))
 
 # From a fresh clone: set up, start both services, correct the three paper tasks, stop.
 demo: setup

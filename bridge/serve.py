@@ -14,6 +14,7 @@ import logging
 import sys
 from collections.abc import Callable
 
+from bridge.envelope import Envelope, EnvelopeError, add_envelope_arguments
 from bridge.executor import Executor
 from bridge.node import CellTakenError, ExecutorNode, require_free_cell
 from protocol.liveliness import SILENCE_TIMEOUT_S
@@ -22,11 +23,13 @@ from protocol.session import (
     config_from_args,
     install_stop_handlers,
     open_session,
+    secure_expects_peer,
+    secure_problem,
 )
 
 
 def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
-    """Watchdog, logging and Zenoh flags of an executor server."""
+    """Watchdog, safety envelope, logging and Zenoh flags of an executor server."""
     parser.add_argument(
         "--planner-timeout",
         type=float,
@@ -40,7 +43,8 @@ def add_executor_arguments(parser: argparse.ArgumentParser) -> None:
         help="accept trajectories without a planner heartbeat (tests, manual driving)",
     )
     parser.add_argument("-v", "--verbose", action="store_true", help="debug logging")
-    add_session_arguments(parser)
+    add_envelope_arguments(parser)
+    add_session_arguments(parser, role="executor")
 
 
 EXIT_CELL_TAKEN = 3
@@ -63,14 +67,26 @@ def serve_executor(
     prog: str | None = None,
 ) -> int:
     """Serve ``executor`` on ``args.cell`` until SIGINT/SIGTERM; returns the exit code: 0, or
-    :data:`EXIT_CELL_TAKEN` when another executor already serves the cell.
+    :data:`EXIT_CELL_TAKEN` when another executor already serves the cell, 2 for an unusable
+    safety envelope (``--envelope``, ``--max-*``).
 
     ``executor`` may be a factory, called only once the cell is known to be free (and its
     errors propagate). ``on_ready`` runs once the node is declared (e.g. to log what is being
     served). ``prog`` names the command in the refusal line (default: the sender).
     """
+    try:
+        envelope = Envelope.from_args(args)
+    except EnvelopeError as exc:
+        print(f"{prog or sender}: {exc}", file=sys.stderr)
+        return 2
+    logging.getLogger(__name__).info("safety envelope: %s", envelope.describe())
     stop = install_stop_handlers()
+    expect_peer = secure_expects_peer(args)
     with open_session(config_from_args(args, hub=True)) as session:
+        problem = secure_problem(session, args, expect_peer)
+        if problem is not None:  # --secure, the hub is another node's, and it refused us
+            print(f"{prog or sender}: {problem}", file=sys.stderr)
+            return 2
         try:
             require_free_cell(session, args.cell)
             backend = executor if isinstance(executor, Executor) else executor()
@@ -81,6 +97,7 @@ def serve_executor(
                 planner_timeout_s=args.planner_timeout,
                 require_planner=not args.no_require_planner,
                 sender=sender,
+                envelope=envelope,
             )
             node.start()
         except CellTakenError as exc:

@@ -30,7 +30,13 @@ from protocol.codec import decode, encode
 from protocol.errors import ProtocolError
 from protocol.liveliness import PeerWatcher
 from protocol.messages import JobEvent, JobReply, JobRequest
-from protocol.session import add_session_arguments, config_from_args, open_session
+from protocol.session import (
+    add_session_arguments,
+    config_from_args,
+    open_session,
+    secure_expects_peer,
+    secure_problem,
+)
 from scenes.task import TaskError, TaskSpec, load_task
 from touchpath.cli import (
     non_negative_float,
@@ -71,7 +77,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=1800.0,
         help="give up waiting after this many seconds",
     )
-    add_session_arguments(parser)
+    add_session_arguments(parser, role="operator")
 
 
 def _say(text: str) -> None:
@@ -160,7 +166,12 @@ def run(args: argparse.Namespace) -> int:
         _say("touchpath run: give a TASK, or --resume RUN_ID (not both)")
         return EXIT_BAD_REQUEST
     task = "resume" if args.task is None else prepare_task(args.task)
+    expect_peer = secure_expects_peer(args, always=True)
     with open_session(config_from_args(args, hub=False)) as session:
+        problem = secure_problem(session, args, expect_peer)
+        if problem is not None:  # --secure and refused: say so rather than "no planner"
+            _say(f"touchpath run: {problem}")
+            return EXIT_BAD_REQUEST
         return _run(session, args, task)
 
 

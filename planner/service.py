@@ -45,6 +45,8 @@ from protocol.session import (
     config_from_args,
     install_stop_handlers,
     open_session,
+    secure_expects_peer,
+    secure_problem,
 )
 from touchpath.cli import one_line
 
@@ -279,7 +281,12 @@ def run(args: argparse.Namespace) -> int:
         warm.loaded,
         warm.warm_seconds,
     )
+    expect_peer = secure_expects_peer(args)
     with open_session(config_from_args(args, hub=False)) as session:
+        problem = secure_problem(session, args, expect_peer)
+        if problem is not None:  # --secure, the hub is another node's, and it refused us
+            log.error("%s", problem)
+            return 2
         node = PlannerNode(session, args.cell, store_path, stop)
         try:
             node.serve()

@@ -129,8 +129,13 @@ def install_stop_handlers(stop: threading.Event | None = None) -> threading.Even
     return event
 
 
-def add_session_arguments(parser: argparse.ArgumentParser) -> None:
-    """Add the common flags: --cell, --connect, --listen, --port, --zenoh-config."""
+def add_session_arguments(parser: argparse.ArgumentParser, role: str = "planner") -> None:
+    """Add the common flags: --cell, --connect, --listen, --port, --zenoh-config, --secure.
+
+    ``role`` is whose certificate ``--secure DIR`` uses (planner, executor, operator or
+    monitor; :mod:`protocol.secure`).
+    """
+    parser.set_defaults(zenoh_role=role)
     group = parser.add_argument_group("zenoh")
     group.add_argument("--cell", default=keys.DEFAULT_CELL, help="robot cell name (key namespace)")
     group.add_argument(
@@ -157,12 +162,36 @@ def add_session_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help=f"JSON5 Zenoh config file (default ${CONFIG_ENV}); replaces the loopback defaults",
     )
+    group.add_argument(
+        "--secure",
+        metavar="DIR",
+        default=None,
+        help=f"mutual TLS and access control with the cell certificates in DIR (from "
+        f"`touchpath certs`; this process uses {role}.pem); tls/ endpoints instead of tcp/",
+    )
 
 
 def config_from_args(args: argparse.Namespace, *, hub: bool | None = None) -> zenoh.Config:
     """The Zenoh config for parsed :func:`add_session_arguments` flags (``hub``: see
     :func:`make_config`)."""
     keys.validate_name(args.cell)
+    secure_dir = getattr(args, "secure", None)
+    if secure_dir is not None:
+        from protocol.secure import SecureError, secure_config
+
+        if args.zenoh_config is not None:
+            raise SecureError(
+                "--secure and --zenoh-config do not go together (a config file "
+                "carries its own TLS and access-control settings)"
+            )
+        return secure_config(
+            secure_dir,
+            getattr(args, "zenoh_role", "planner"),
+            args.cell,
+            hub_port(args),
+            listen=args.listen,
+            connect=args.connect,
+        )
     return make_config(
         hub=hub,
         listen=args.listen,
@@ -170,3 +199,36 @@ def config_from_args(args: argparse.Namespace, *, hub: bool | None = None) -> ze
         config_file=args.zenoh_config,
         port=args.port,
     )
+
+
+def hub_port(args: argparse.Namespace) -> int:
+    """The hub port of parsed session flags: --port, $TOUCHPATH_ZENOH_PORT or 7447."""
+    return int(args.port) if args.port is not None else int(os.environ.get(PORT_ENV, DEFAULT_PORT))
+
+
+def secure_expects_peer(args: argparse.Namespace, *, always: bool = False) -> bool:
+    """Call before opening the session: with ``--secure``, must this node find a peer?
+
+    True for a client (``always``), with an explicit ``--connect``, or when the hub port is
+    already taken (another node owns it, so being alone means its handshake refused us).
+    """
+    if getattr(args, "secure", None) is None:
+        return False
+    if always or args.connect:
+        return True
+    from protocol.secure import hub_taken
+
+    return hub_taken(hub_port(args))
+
+
+def secure_problem(
+    session: zenoh.Session, args: argparse.Namespace, expect_peer: bool
+) -> str | None:
+    """After opening: why a ``--secure`` session that had to find a peer is linked to
+    nothing (a refused certificate, or nobody listening), or None. A refused TLS peer does
+    not make ``zenoh.open`` fail; this waits up to 2 s for a link and then says which."""
+    if not expect_peer:
+        return None
+    from protocol.secure import connection_problem
+
+    return connection_problem(session, args.secure, hub_port(args), expect_peer=True)

@@ -46,6 +46,9 @@ COMMANDS: dict[str, Subcommand] = {
     "report": Subcommand("planner.report", "write plots for a stored run", "report"),
     "export": Subcommand("planner.export", "export a stored run's path (JSON or CSV)", "planner"),
     "play": Subcommand("planner.play", "replay a stored run's path once, uncorrected", "planner"),
+    "certs": Subcommand(
+        "touchpath.certs", "make a cell's CA and role certificates (--secure)", "secure"
+    ),
     "up": Subcommand("touchpath.up", "start the simulator and the planner (make up)", "all"),
     "demo": Subcommand("touchpath.demo", "correct the three paper tasks end to end", "all"),
 }

@@ -81,9 +81,13 @@ def start_cell(
     store: Path | None = None,
     log_dir: Path | None = None,
     extra_sim: Sequence[str] = (),
+    secure: Path | None = None,
 ) -> list[Service]:
-    """Start the simulator server (the cell's hub on ``port``) and the planner service."""
+    """Start the simulator server (the cell's hub on ``port``) and the planner service;
+    with ``secure`` (a `touchpath certs` folder) both use mutual TLS and access control."""
     common = ["--cell", cell, "--port", str(port)]
+    if secure is not None:
+        common += ["--secure", str(secure)]
     sim = start(
         "simulator",
         touchpath_argv("sim", "--scene", scene, *common, *extra_sim),

@@ -17,15 +17,34 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--cell", default="cell1", help="robot cell name")
     parser.add_argument("--port", type=int, default=7447, help="loopback port of the cell hub")
     parser.add_argument("--store", type=Path, default=None, help="run store file")
+    parser.add_argument(
+        "--secure",
+        metavar="DIR",
+        type=Path,
+        default=None,
+        help="mutual TLS and access control with the certificates in DIR (touchpath certs)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     """Start both services and wait for Ctrl-C or for one of them to exit."""
+    if args.secure is not None:
+        from protocol.secure import ROLES, cert_files
+
+        for role in ROLES:
+            cert_files(args.secure, role)  # SecureError (one line, exit 2) if one is missing
     stop = install_stop_handlers()
-    services = start_cell(scene=args.scene, cell=args.cell, port=args.port, store=args.store)
+    services = start_cell(
+        scene=args.scene, cell=args.cell, port=args.port, store=args.store, secure=args.secure
+    )
+    how = (
+        f"tls/127.0.0.1:{args.port}, certificates {args.secure}"
+        if args.secure
+        else f"port {args.port}"
+    )
     print(
         f"touchpath up: simulator (scene {args.scene}) and planner on cell {args.cell}, "
-        f"port {args.port}; Ctrl-C stops both",
+        f"{how}; Ctrl-C stops both",
         file=sys.stderr,
     )
     code = supervise(services, stop)

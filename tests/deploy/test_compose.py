@@ -42,19 +42,23 @@ def test_service_command_parses_as_a_touchpath_command(service: str) -> None:
 
 
 def test_nodes_reach_the_router_through_mounted_zenoh_configs() -> None:
-    """Both nodes mount a client config that connects to the router service, which parses."""
+    """Both nodes mount a client config that connects to the router service over mutual TLS
+    (the secure profile, by default) with the cell's certificates mounted; configs parse."""
     compose = _compose()
     assert "router" in compose["services"]
     for name in ("simulator", "planner"):
         spec = compose["services"][name]
         config_path = spec["environment"]["ZENOH_CONFIG"]
-        mounts = {v.split(":")[1]: v.split(":")[0] for v in spec["volumes"]}
+        mounts = {v.rsplit(":", 2)[1]: _defaults(v.rsplit(":", 2)[0]) for v in spec["volumes"]}
         local = ROOT / mounts[config_path]
         assert local.is_file()
-        assert "tcp/router:7447" in local.read_text()
+        assert "tls/router:7447" in local.read_text() and "enable_mtls" in local.read_text()
+        assert "/etc/touchpath/certs" in mounts
         zenoh.Config.from_file(str(local))  # raises on a malformed JSON5 file
     router = compose["services"]["router"]
     router_cfg = ROOT / router["volumes"][0].split(":")[0]
+    assert router_cfg.parent.name == "secure" and "access_control" in router_cfg.read_text()
+    assert any(v.rsplit(":", 2)[1] == "/etc/touchpath/certs" for v in router["volumes"])
     zenoh.Config.from_file(str(router_cfg))
 
 

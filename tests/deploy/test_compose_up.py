@@ -26,7 +26,9 @@ from typing import Any
 import pytest
 
 from protocol.liveliness import PeerWatcher
-from protocol.session import free_loopback_port, make_config, open_session
+from protocol.secure import secure_config
+from protocol.session import free_loopback_port, open_session
+from touchpath.certs import make_certs
 from touchpath.services import touchpath_argv
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.timeout(1800)]
@@ -80,9 +82,12 @@ def _engine_or_skip() -> None:
             )
 
 
-def _wait_for_cell(port: int, timeout_s: float) -> list[str]:
-    """Wait (on liveliness, through the router) for the planner and the executor; missing."""
-    config = make_config(connect=[f"tcp/127.0.0.1:{port}"], listen=["tcp/127.0.0.1:0"])
+def _wait_for_cell(port: int, certs: Path, timeout_s: float) -> list[str]:
+    """Wait (on liveliness, through the router, as the cell's monitor) for the planner and the
+    executor; the roles missing."""
+    config = secure_config(
+        certs, "monitor", CELL, port, connect=[f"tls/127.0.0.1:{port}"], listen=["tls/127.0.0.1:0"]
+    )
     with open_session(config) as session:
         watchers = [PeerWatcher(session, CELL, role) for role in ("planner", "executor")]
         try:
@@ -97,15 +102,18 @@ def _wait_for_cell(port: int, timeout_s: float) -> list[str]:
 
 @pytest.mark.parametrize("compose", _composes())
 def test_compose_runs_a_job_through_the_router(
-    compose: list[str] | None, record_property: Callable[[str, object], None]
+    compose: list[str] | None, record_property: Callable[[str, object], None], tmp_path: Path
 ) -> None:
-    """Build, up, `touchpath run part_extraction --connect <router> --json` succeeds, down."""
+    """Build, up (secure: certificates made here, mounted), `touchpath run part_extraction
+    --secure CERTS --connect tls/<router> --json` succeeds, down."""
     if compose is None:
         pytest.skip("neither `docker compose` (v2) nor `docker-compose` (v1) is installed")
     _engine_or_skip()
     project = f"touchpath-test-{uuid.uuid4().hex[:8]}"
     port = free_loopback_port()
-    env = {**os.environ, "ROUTER_PORT": str(port)}
+    certs = tmp_path / "certs"
+    make_certs(certs, CELL)
+    env = {**os.environ, "ROUTER_PORT": str(port), "TOUCHPATH_CERTS": str(certs)}
     env.pop("ZENOH_CONFIG", None)
     cmd = [*compose, "-p", project, "-f", str(ROOT / "docker-compose.yml")]
     figures: dict[str, object] = {"compose": " ".join(compose), "router_port": port}
@@ -119,14 +127,15 @@ def test_compose_runs_a_job_through_the_router(
         code, out = _run([*cmd, "up", "-d"], 300, env)
         figures["up_s"] = round(time.monotonic() - t0, 1)
         assert code == 0, out[-3000:]
-        missing = _wait_for_cell(port, 120)
+        missing = _wait_for_cell(port, certs, 120)
         figures["ready_s"] = round(time.monotonic() - t0, 1)
         assert not missing, f"{missing} not up:\n{_run([*cmd, 'logs'], 60, env)[1][-4000:]}"
 
         t0 = time.monotonic()
         client = touchpath_argv(
-            "run", "part_extraction", "--connect", f"tcp/127.0.0.1:{port}", "--json"
-        )
+            "run", "part_extraction", "--secure", str(certs),
+            "--connect", f"tls/127.0.0.1:{port}", "--json",
+        )  # fmt: skip
         client_env = {k: v for k, v in env.items() if k != "ZENOH_CONFIG"}
         proc = subprocess.run(
             client, capture_output=True, text=True, timeout=300, env=client_env,

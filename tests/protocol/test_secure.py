@@ -1,0 +1,240 @@
+"""--secure: the certificates of `touchpath certs`, Zenoh's mutual TLS and the access-control
+rules of protocol/secure.py, over real Zenoh sessions on loopback (in this process)."""
+
+from __future__ import annotations
+
+import json
+import queue
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+import zenoh
+from cryptography import x509
+from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
+
+from protocol import keys
+from protocol.secure import (
+    CERT_ROLES,
+    MAX_MESSAGE_BYTES,
+    SecureError,
+    connected,
+    connection_problem,
+    secure_config,
+    templates,
+)
+from protocol.session import free_loopback_port, make_config, open_session
+from touchpath.certs import make_certs
+
+REPO = Path(__file__).resolve().parents[2]
+CELL = "sec"
+
+
+@pytest.fixture(scope="module")
+def certs(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path]:
+    """This cell's certificates, and another CA's with the same role names."""
+    base = tmp_path_factory.mktemp("certs")
+    make_certs(base / "cell", CELL)
+    make_certs(base / "other", CELL)
+    return base / "cell", base / "other"
+
+
+def _wait(predicate, timeout_s: float = 5.0) -> bool:  # type: ignore[no-untyped-def]
+    deadline = time.monotonic() + timeout_s
+    while not predicate():
+        if time.monotonic() > deadline:
+            return False
+        time.sleep(0.02)
+    return True
+
+
+def test_certificates_carry_the_role_sans_and_usages(certs: tuple[Path, Path]) -> None:
+    """CN = role, OU = cell, SAN localhost + 127.0.0.1, server+client auth, signed by the CA;
+    private keys readable by their owner only."""
+    cell, _ = certs
+    ca = x509.load_pem_x509_certificate((cell / "ca.pem").read_bytes())
+    assert ca.extensions.get_extension_for_class(x509.BasicConstraints).value.ca
+    for role in CERT_ROLES:
+        cert = x509.load_pem_x509_certificate((cell / f"{role}.pem").read_bytes())
+        assert cert.subject.get_attributes_for_oid(NameOID.COMMON_NAME)[0].value == role
+        assert (
+            cert.subject.get_attributes_for_oid(NameOID.ORGANIZATIONAL_UNIT_NAME)[0].value == CELL
+        )
+        san = cert.extensions.get_extension_for_class(x509.SubjectAlternativeName).value
+        assert "localhost" in san.get_values_for_type(x509.DNSName)
+        assert [str(ip) for ip in san.get_values_for_type(x509.IPAddress)] == ["127.0.0.1"]
+        eku = cert.extensions.get_extension_for_class(x509.ExtendedKeyUsage).value
+        assert {ExtendedKeyUsageOID.SERVER_AUTH, ExtendedKeyUsageOID.CLIENT_AUTH} <= set(eku)
+        assert not cert.extensions.get_extension_for_class(x509.BasicConstraints).value.ca
+        cert.verify_directly_issued_by(ca)
+        assert (cell / f"{role}.key").stat().st_mode & 0o077 == 0
+    assert json.loads((cell / "cell.json").read_text())["cell"] == CELL
+
+
+def test_an_existing_ca_is_not_overwritten(certs: tuple[Path, Path]) -> None:
+    """A second `touchpath certs` into the same folder refuses (the roles would be orphaned)."""
+    with pytest.raises(FileExistsError):
+        make_certs(certs[0], CELL)
+
+
+def test_missing_files_are_one_clear_error(tmp_path: Path) -> None:
+    """--secure on a folder without the role's files names the file and the command."""
+    with pytest.raises(SecureError, match=r"no ca\.pem.*touchpath certs"):
+        secure_config(tmp_path, "planner", CELL, 7447)
+
+
+class _Executor:
+    """A stand-in executor node on the hub (executor certificate): what it received."""
+
+    def __init__(self, cell_dir: Path, port: int) -> None:
+        self.session = zenoh.open(secure_config(cell_dir, "executor", CELL, port))
+        self.got: queue.Queue[tuple[str, bytes]] = queue.Queue()
+
+        def on(kind: str):  # type: ignore[no-untyped-def]
+            return lambda s: self.got.put((kind, s.payload.to_bytes()))
+
+        def on_query(q: zenoh.Query) -> None:
+            self.got.put(("command", q.payload.to_bytes() if q.payload else b""))
+            q.reply(q.key_expr, b"ok")
+
+        s = self.session
+        self.entities = [
+            s.declare_subscriber(keys.trajectory(CELL), on("trajectory")),
+            s.declare_subscriber(keys.heartbeat(CELL, "planner"), on("heartbeat")),
+            s.declare_subscriber(keys.result(CELL), on("result")),
+            s.declare_queryable(keys.command(CELL), on_query),
+            s.liveliness().declare_token(keys.alive(CELL, "executor")),
+        ]
+        self.presence: queue.Queue[str] = queue.Queue()
+        self.entities.append(
+            s.liveliness().declare_subscriber(
+                keys.alive(CELL, "planner"), lambda smp: self.presence.put(str(smp.kind))
+            )
+        )
+
+    def drain(self) -> list[tuple[str, bytes]]:
+        out = []
+        while not self.got.empty():
+            out.append(self.got.get())
+        return out
+
+    def close(self) -> None:
+        for e in self.entities:
+            e.undeclare()  # type: ignore[attr-defined]
+        self.session.close()
+
+
+@pytest.fixture
+def executor(certs: tuple[Path, Path]) -> Iterator[tuple[_Executor, int]]:
+    port = free_loopback_port()
+    ex = _Executor(certs[0], port)
+    try:
+        yield ex, port
+    finally:
+        ex.close()
+
+
+def _probe(session: zenoh.Session, role: str) -> list[bytes]:
+    """What a node with ``session`` tries: a trajectory, a planner heartbeat and token, a
+    forged result, a command query. Returns the command replies it got."""
+    session.put(keys.trajectory(CELL), role.encode())
+    session.put(keys.heartbeat(CELL, "planner"), role.encode())
+    session.put(keys.result(CELL), role.encode())
+    token = session.liveliness().declare_token(keys.alive(CELL, "planner"))
+    replies = [
+        r.ok.payload.to_bytes()
+        for r in session.get(keys.command(CELL), payload=b"stop", timeout=1.0)
+        if r.ok is not None
+    ]
+    time.sleep(0.3)  # the token's declaration, if routed, arrives within this
+    token.undeclare()
+    return replies
+
+
+@pytest.mark.parametrize("role", ["monitor", "operator", "executor"])
+def test_roles_without_the_right_are_dropped_by_the_receiver(
+    certs: tuple[Path, Path], executor: tuple[_Executor, int], role: str
+) -> None:
+    """A monitor, an operator or a second executor (valid certificates of this cell): their
+    trajectory, planner heartbeat and token and command never arrive, nor a monitor's or an
+    operator's forged result (an executor's result is an executor's right)."""
+    ex, port = executor
+    with open_session(secure_config(certs[0], role, CELL, port)) as session:
+        assert _wait(lambda: connected(session)), "no TLS session with a valid certificate"
+        replies = _probe(session, role)
+    got = [kind for kind, _ in ex.drain()]
+    assert replies == [] and ex.presence.empty(), replies
+    assert got == (["result"] if role == "executor" else []), got
+
+
+def test_the_planner_may_drive_the_executor(
+    certs: tuple[Path, Path], executor: tuple[_Executor, int]
+) -> None:
+    """The planner's trajectory, heartbeat, token and command arrive; its result does not."""
+    ex, port = executor
+    with open_session(secure_config(certs[0], "planner", CELL, port)) as session:
+        assert _wait(lambda: connected(session))
+        replies = _probe(session, "planner")
+    got = sorted({kind for kind, _ in ex.drain()})
+    assert replies == [b"ok"]
+    assert got == ["command", "heartbeat", "trajectory"]  # not "result": only executors
+    assert ex.presence.get(timeout=2.0) == str(zenoh.SampleKind.PUT)
+
+
+@pytest.mark.parametrize("outsider", ["plain tcp", "tls without certificate", "another CA"])
+def test_outsiders_get_no_session(
+    certs: tuple[Path, Path], executor: tuple[_Executor, int], outsider: str, tmp_path: Path
+) -> None:
+    """No certificate, or one of another CA: zenoh.open succeeds but links to nothing, nothing
+    arrives, and connection_problem says a node listens but refused the handshake."""
+    ex, port = executor
+    if outsider == "plain tcp":
+        config = make_config(connect=[f"tcp/127.0.0.1:{port}"], listen=["tcp/127.0.0.1:0"])
+    elif outsider == "another CA":
+        config = secure_config(certs[1], "planner", CELL, port)
+    else:
+        config = zenoh.Config()
+        config.insert_json5("mode", '"peer"')
+        config.insert_json5("connect/endpoints", json.dumps([f"tls/127.0.0.1:{port}"]))
+        config.insert_json5("listen/endpoints", "[]")
+        config.insert_json5("scouting/multicast/enabled", "false")
+        tls = {"root_ca_certificate": str(certs[0] / "ca.pem"), "verify_name_on_connect": True}
+        config.insert_json5("transport/link/tls", json.dumps(tls))
+    with open_session(config) as session:
+        problem = connection_problem(session, tmp_path, port, expect_peer=True, timeout_s=1.0)
+        replies = _probe(session, outsider)
+        assert not connected(session)
+    assert problem is not None and "handshake failed" in problem
+    assert replies == [] and ex.drain() == [] and ex.presence.empty()
+
+
+def test_oversized_messages_are_dropped_in_the_transport(
+    certs: tuple[Path, Path], executor: tuple[_Executor, int]
+) -> None:
+    """A put above MAX_MESSAGE_BYTES never reaches the subscriber; one below does."""
+    ex, port = executor
+    with open_session(secure_config(certs[0], "planner", CELL, port)) as session:
+        assert _wait(lambda: connected(session))
+        time.sleep(0.3)  # the executor's subscriber declaration reaches us
+        session.put(keys.heartbeat(CELL, "planner"), b"x" * (2 * MAX_MESSAGE_BYTES))
+        session.put(keys.heartbeat(CELL, "planner"), b"y" * (1024 * 1024))
+        kind, payload = ex.got.get(timeout=5.0)
+        time.sleep(0.3)
+    assert kind == "heartbeat" and payload[:1] == b"y" and len(payload) == 1024 * 1024
+    assert ex.drain() == []
+
+
+def test_deploy_templates_are_the_generated_ones() -> None:
+    """deploy/zenoh/secure/ holds exactly what `python -m protocol.secure` writes, and each
+    file is a config Zenoh accepts (paths aside)."""
+    folder = REPO / "deploy" / "zenoh" / "secure"
+    expected = templates()
+    assert sorted(p.name for p in folder.glob("*.json5")) == sorted(expected)
+    for name, text in expected.items():
+        assert (folder / name).read_text() == text, f"regenerate {name}: python -m protocol.secure"
+        body = json.loads("\n".join(ln for ln in text.splitlines() if not ln.startswith("//")))
+        config = zenoh.Config()
+        for key in ("mode", "access_control"):
+            if key in body:
+                config.insert_json5(key, json.dumps(body[key]))
