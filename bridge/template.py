@@ -7,16 +7,23 @@ calls :meth:`stop` when the planner's heartbeat goes silent. What stays yours: t
 controller, the kinematics, and the safety checks below. Keep every check; a real arm is at
 the other end of this bus.
 
-Serve it::
+Serve it with the kit's serve loop, which gives your process the flags of every executor
+server: the safety envelope (``--envelope FILE``, ``--max-force``, ``--max-duration``,
+``--max-samples``, ``--max-tcp-speed``: limits of the cell that no message can widen, checked
+before your ``validate`` runs) and ``--secure DIR`` (mutual TLS and access control with the
+cell's ``executor`` certificate from ``touchpath certs``)::
 
-    from bridge.node import ExecutorNode
-    from protocol.session import install_stop_handlers, make_config, open_session
+    import argparse
+    from bridge.serve import add_executor_arguments, serve_executor, setup_logging
 
-    stop = install_stop_handlers()
-    with open_session(make_config()) as session:
-        ExecutorNode(MyArmExecutor(...), "cell1", session).serve(stop)
+    parser = argparse.ArgumentParser()
+    add_executor_arguments(parser)
+    args = parser.parse_args()  # e.g. --cell cell1 --secure certs --max-force 30
+    setup_logging(args)
+    raise SystemExit(serve_executor(MyArmExecutor(...), args, "my-arm"))
 
-then run ``python -m bridge.conformance --cell cell1`` with the workspace clear.
+then run ``python -m bridge.conformance --cell cell1`` (``--secure certs``: it drives the arm
+as the planner) with the workspace clear.
 
 Conventions (docs/protocol.md): SI units; poses ``[x, y, z, rx, ry, rz]`` in ``base``, the
 rotation vector relative to the trajectory's reference, ``R_abs = Rot(r) @ R_ref``; wrench
