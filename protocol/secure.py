@@ -49,16 +49,13 @@ from typing import Any
 import zenoh
 
 from protocol import keys
-from protocol.codec import MAX_PAYLOAD_BYTES
 from protocol.errors import ProtocolError
+from protocol.session import MAX_MESSAGE_BYTES
 
 ROLES = ("planner", "executor", "operator", "monitor")
 """The roles of a cell's nodes; each has a certificate whose common name is the role."""
 CERT_ROLES = (*ROLES, "router")
 """The certificates `touchpath certs` issues (the router: the container deployment's)."""
-MAX_MESSAGE_BYTES = MAX_PAYLOAD_BYTES + 64 * 1024
-"""Largest message the transport reassembles: the protocol's 4 MiB payload and headroom for
-Zenoh's own framing. Larger ones are dropped in the transport."""
 MESSAGES = (
     "put",
     "delete",

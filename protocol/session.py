@@ -29,12 +29,16 @@ from types import FrameType
 import zenoh
 
 from protocol import keys
+from protocol.codec import MAX_PAYLOAD_BYTES
 
 log = logging.getLogger(__name__)
 
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 7447
 CONFIG_ENV = "ZENOH_CONFIG"
+MAX_MESSAGE_BYTES = MAX_PAYLOAD_BYTES + 64 * 1024
+"""Largest message a node's transport reassembles (``transport.link.rx.max_message_size``):
+the protocol's 4 MiB payload limit and headroom for Zenoh's framing; larger ones are dropped."""
 PORT_ENV = "TOUCHPATH_ZENOH_PORT"
 """Environment variable overriding DEFAULT_PORT (e.g. to run two stacks side by side)."""
 
@@ -92,6 +96,9 @@ def make_config(
         config.insert_json5("listen/exit_on_failure", "false")
     config.insert_json5("connect/endpoints", json.dumps(list(connect or [hub_endpoint])))
     config.insert_json5("scouting/multicast/enabled", "false")
+    # Larger than any protocol payload (4 MiB) plus framing: dropped in the transport, before
+    # it is reassembled or reaches the application (protocol.secure sets the same).
+    config.insert_json5("transport/link/rx/max_message_size", str(MAX_MESSAGE_BYTES))
     return config
 
 

@@ -238,3 +238,21 @@ def test_deploy_templates_are_the_generated_ones() -> None:
         for key in ("mode", "access_control"):
             if key in body:
                 config.insert_json5(key, json.dumps(body[key]))
+
+
+def test_the_plain_defaults_drop_oversized_messages_too(port: int) -> None:
+    """Without --secure the loopback defaults carry the same transport limit."""
+    got: queue.Queue[int] = queue.Queue()
+    with (
+        open_session(make_config(port=port)) as a,
+        open_session(make_config(port=port)) as b,
+    ):
+        sub = a.declare_subscriber("touchpath/x/big", lambda s: got.put(len(s.payload.to_bytes())))
+        assert _wait(lambda: connected(b))
+        time.sleep(0.3)  # the subscriber's declaration reaches b
+        b.put("touchpath/x/big", b"x" * (2 * MAX_MESSAGE_BYTES))
+        b.put("touchpath/x/big", b"y" * 1024)
+        first = got.get(timeout=5.0)
+        time.sleep(0.3)
+        sub.undeclare()
+    assert first == 1024 and got.empty()
