@@ -27,20 +27,22 @@ def test_a_second_simulator_on_a_cell_refuses_within_1_s_naming_the_first(
     naming the cell and the robot already serving it; the first keeps serving."""
     flags = ("--cell", CELL, "--port", str(port))
     first = spawn("-m", "touchpath.cli", "sim", "--scene", "part_extraction", *flags)
-    with open_session(make_config(port=port)) as session:
-        with ExecutorClient(session, CELL, heartbeat=False) as client:
-            assert client.wait_executor(60.0), "the first simulator never came up"
-            t0 = time.monotonic()
-            second = spawn("-m", "touchpath.cli", "sim", *flags)
-            _out, err = second.communicate(timeout=30)
-            took = time.monotonic() - t0
-            assert second.returncode == EXIT_CELL_TAKEN, err
-            line = err.strip().splitlines()[-1]
-            assert line.startswith("touchpath sim: cell 'solo' already has an executor"), err
-            assert "robot touchpath-paper-6dof" in line and "scene part_extraction" in line
-            print(f"second simulator refused {took:.2f} s after its start: {line}")
-            assert took < 1.0 + _python_start_s(), took
-            assert client.info().scene == "part_extraction"  # the first is untouched
+    with (
+        open_session(make_config(port=port)) as session,
+        ExecutorClient(session, CELL, heartbeat=False) as client,
+    ):
+        assert client.wait_executor(60.0), "the first simulator never came up"
+        t0 = time.monotonic()
+        second = spawn("-m", "touchpath.cli", "sim", *flags)
+        _out, err = second.communicate(timeout=30)
+        took = time.monotonic() - t0
+        assert second.returncode == EXIT_CELL_TAKEN, err
+        line = err.strip().splitlines()[-1]
+        assert line.startswith("touchpath sim: cell 'solo' already has an executor"), err
+        assert "robot touchpath-paper-6dof" in line and "scene part_extraction" in line
+        print(f"second simulator refused {took:.2f} s after its start: {line}")
+        assert took < 1.0 + _python_start_s(), took
+        assert client.info().scene == "part_extraction"  # the first is untouched
     assert first.poll() is None
 
 

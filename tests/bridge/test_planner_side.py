@@ -8,6 +8,7 @@ import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import ExitStack
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -22,6 +23,7 @@ from protocol.messages import Result, Trajectory
 from protocol.session import make_config, open_session
 
 CELL = "side"
+StartCell = Callable[..., tuple[ExecutorNode, ZenohExecutorLink]]
 
 
 class RealArmMock(KinematicMockExecutor):
@@ -50,7 +52,7 @@ class RealArmMock(KinematicMockExecutor):
 
 
 @pytest.fixture
-def cell(port: int) -> Iterator[Callable[..., tuple[ExecutorNode, ZenohExecutorLink]]]:
+def cell(port: int) -> Iterator[StartCell]:
     """``cell(executor, **node_options)``: an ExecutorNode and the planner's Zenoh link with a
     planner presence, on the test port; everything closed at the end."""
     with ExitStack() as stack:
@@ -88,7 +90,7 @@ def _follower(link: ZenohExecutorLink, store: RunStore, events: list[str]) -> Re
     )
 
 
-def _store(tmp_path: object) -> RunStore:
+def _store(tmp_path: Path) -> RunStore:
     store = RunStore(f"{tmp_path}/store.sqlite3")
     store.create_run(
         "run1",
@@ -103,10 +105,14 @@ def _store(tmp_path: object) -> RunStore:
     return store
 
 
-X_STRAIGHT = np.array([[0.4, 0.0, 0.3, 0, 0, 0], [0.45, 0.0, 0.3, 0, 0, 0], [0.5, 0.0, 0.3, 0, 0, 0]])
+X_STRAIGHT = np.array(
+    [[0.4, 0.0, 0.3, 0, 0, 0], [0.45, 0.0, 0.3, 0, 0, 0], [0.5, 0.0, 0.3, 0, 0, 0]]
+)
 
 
-def test_after_a_fault_the_planner_homes_then_resends_the_same_id(cell, tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_after_a_fault_the_planner_homes_then_resends_the_same_id(
+    cell: StartCell, tmp_path: Path
+) -> None:
     """A stop mid-path faults the attempt; the follower sends `home`, waits for its reply and
     resends the same trajectory id, which the executor runs (a real arm would refuse a resend
     from where it stopped)."""
@@ -135,7 +141,9 @@ def test_after_a_fault_the_planner_homes_then_resends_the_same_id(cell, tmp_path
     store.close()
 
 
-def test_the_planner_refuses_to_send_to_a_cell_with_two_executors(cell, port) -> None:  # type: ignore[no-untyped-def]
+def test_the_planner_refuses_to_send_to_a_cell_with_two_executors(
+    cell: StartCell, port: int
+) -> None:
     """Two executors on a cell (the second started with the check turned off): the link
     sends nothing and its error names both."""
     first = KinematicMockExecutor(scene="first")

@@ -1,0 +1,1 @@
+"""Test support: programs and helpers shared by several test folders."""
