@@ -1,12 +1,17 @@
 """Conformance check a bridge author runs against a running executor on a cell.
 
-    python -m bridge.conformance --cell cell1 [--connect tcp/127.0.0.1:7447]
+    touchpath conformance --cell cell1 [--connect tcp/127.0.0.1:7447]
+    python -m bridge.conformance --cell cell1          (the same, without the CLI)
 
-It plays the planner (token + heartbeat as role ``planner``) and checks, in order: presence
-and heartbeat, ``info``, the state stream, a harmless trajectory (a 2 mm up-and-down move at
-the current TCP pose, 4 mm/s), idempotent resend of that trajectory id, rejection of a
-NaN-free but invalid trajectory (too fast), that junk on the trajectory key is ignored, and
-the ``stop`` command. Exit code 0 when every check passes.
+It plays the planner (token + heartbeat as role ``planner``) and checks, in order, one rule
+of docs/protocol.md per line: presence and heartbeat, one executor on the cell, ``info``
+(and that its query is finalised at once), the state stream, a harmless trajectory (a 2 mm
+up-and-down move at the current TCP pose, 4 mm/s), idempotent resend of that trajectory id,
+rejection of a NaN-free but invalid trajectory (too fast), the dry run when offered, that
+junk on the trajectory key is ignored and a command without payload answered with an error,
+a stop during the harmless move (a fault, not cached: after ``home`` the same id runs again),
+and the ``stop`` command. It prints ``PASS``/``FAIL`` per rule; exit code 0 when every rule
+passes, 1 otherwise.
 
 On a real arm: clear the workspace, keep the e-stop at hand, and check the harmless move is
 harmless for your cell (``--up-m`` sets its size). Its orientation is the current TCP pose's
@@ -28,6 +33,8 @@ from dataclasses import asdict, dataclass
 import zenoh
 
 from bridge.client import ExecutorClient
+from bridge.node import describe_executors
+from protocol import keys
 from protocol.messages import PROTOCOL_VERSION, ExecutorState, Trajectory
 from protocol.session import add_session_arguments, config_from_args, open_session
 
@@ -121,6 +128,13 @@ def run_checks(
         # The executor must hear our planner heartbeat before it moves.
         time.sleep(0.3)  # two heartbeat periods: let it see us (there is no ack to wait on)
 
+        def one_executor() -> str:
+            seen = describe_executors(session, cell, timeout_s)
+            assert len(seen) == 1, f"{len(seen)} executors answer on the cell: {seen}"
+            return seen[0]
+
+        check("one executor on the cell", one_executor)
+
         def info() -> str:
             i = client.info(timeout_s)
             assert i.protocol_version == PROTOCOL_VERSION
@@ -128,6 +142,21 @@ def run_checks(
             return f"{i.robot}, dof {i.dof}, {i.max_tcp_speed_m_s} m/s, features {i.features}"
 
         check("info answers", info)
+
+        def finalised() -> str:
+            # A get ends with the replier's final message, sent when it drops the query; one
+            # kept alive (e.g. queued after replying) leaves every client waiting its timeout.
+            t0 = time.monotonic()
+            replies = list(session.get(keys.info(cell), timeout=timeout_s))
+            took = time.monotonic() - t0
+            assert replies, "no reply"
+            assert took < min(1.0, timeout_s / 2), (
+                f"the info query ended after {took:.2f} s: the executor does not drop "
+                "(finalise) queries after replying"
+            )
+            return f"info query finished in {took * 1000:.0f} ms"
+
+        check("queries are finalised after the reply", finalised)
 
         def state_stream() -> str:
             first = client.latest_state(timeout_s)
@@ -206,6 +235,54 @@ def run_checks(
 
         check("junk on the trajectory key is ignored", junk)
 
+        def empty_command() -> str:
+            t0 = time.monotonic()
+            replies = list(session.get(keys.command(cell), timeout=timeout_s))
+            took = time.monotonic() - t0
+            assert replies, f"no reply within {took:.1f} s"
+            assert replies[0].err is not None, "answered as if it were a command"
+            return "reply error: " + replies[0].err.payload.to_bytes().decode(errors="replace")
+
+        check("a command without payload gets an error reply", empty_command)
+
+        def fault_not_cached() -> str:
+            state = client.latest_state(timeout_s)
+            traj = harmless_trajectory(state, ref_quat_xyzw, up_m)
+            client.send(traj)
+            deadline = time.monotonic() + timeout_s
+            while True:  # until the move is seen executing (or has already ended)
+                st = client.latest_state(timeout_s)
+                if st.mode == "executing" and st.trajectory_id == traj.trajectory_id:
+                    break
+                try:
+                    done = client.wait_result(traj.trajectory_id, 0.01)
+                except TimeoutError:
+                    assert time.monotonic() < deadline, "the harmless move was never executing"
+                    continue
+                return (
+                    f"not tested: the move ended ({done.outcome}) before a stop could be sent "
+                    "(an executor faster than real time); run it in real time to test this"
+                )
+            stopped = client.command("stop", timeout_s)
+            assert stopped.ok, stopped.reason
+            first = client.wait_result(traj.trajectory_id, timeout_s + traj.times[-1])
+            assert first.outcome == "fault", f"stop during motion gave {first.outcome}"
+            home = client.command("home", timeout_s + 2 * traj.times[-1])
+            assert home.ok, f"home refused: {home.reason}"
+            try:
+                client.wait_state(lambda st: st.mode == "idle", timeout_s)
+            except TimeoutError:
+                mode = client.latest_state(timeout_s).mode
+                raise AssertionError(f"mode {mode} after home, expected idle") from None
+            again = client.run(traj, timeout_s + traj.times[-1])
+            assert again.outcome in ("reached", "contact"), (
+                f"resend after home gave {again.outcome} ({again.reason}): a fault must not be "
+                "cached"
+            )
+            return f"fault ({first.reason}); home; the same id then {again.outcome}"
+
+        check("a fault is not cached: after home the same id runs", fault_not_cached)
+
         def stop() -> str:
             reply = client.command("stop", timeout_s, command_id="conformance-stop")
             assert reply.command_id == "conformance-stop"
@@ -231,16 +308,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    """Run the checks and print them; 0 if all passed."""
+    """Run the checks and print them; 0 if all passed, 1 otherwise."""
     ref = [float(v) for v in args.ref_quat.split(",")]
     with open_session(config_from_args(args)) as session:
         checks = run_checks(session, args.cell, args.timeout, ref, args.up_m)
+    passed = sum(c.passed for c in checks)
     if args.json:
         print(json.dumps([asdict(c) for c in checks], indent=2))
     else:
+        print(f"conformance of the executor on cell {args.cell!r} (docs/protocol.md):")
         for c in checks:
             print(f"{'PASS' if c.passed else 'FAIL'}  {c.name}: {c.detail}")
-    return 0 if checks and all(c.passed for c in checks) else 1
+        print(f"{passed} of {len(checks)} rules passed")
+    return 0 if checks and passed == len(checks) else 1
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -46,6 +46,7 @@ COMMANDS: dict[str, Subcommand] = {
     "report": Subcommand("planner.report", "write plots for a stored run", "report"),
     "export": Subcommand("planner.export", "export a stored run's path (JSON or CSV)", "planner"),
     "play": Subcommand("planner.play", "replay a stored run's path once, uncorrected", "planner"),
+    "conformance": Subcommand("bridge.conformance", "check a live executor's protocol rules", ""),
     "certs": Subcommand(
         "touchpath.certs", "make a cell's CA and role certificates (--secure)", "secure"
     ),

@@ -3,8 +3,11 @@ backend that moves on an invalid trajectory."""
 
 from __future__ import annotations
 
+import json
 import subprocess
 from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -16,6 +19,7 @@ from protocol.messages import CheckReply, Result, Trajectory
 from protocol.session import make_config, open_session
 
 CELL = "conf"
+DOC_EXECUTOR = Path(__file__).resolve().parents[2] / "tests" / "support" / "doc_executor.py"
 
 
 @pytest.mark.integration
@@ -28,7 +32,7 @@ def test_conformance_passes_against_mock_server_subprocess(
         checks = run_checks(session, CELL, timeout_s=15.0)
     failed = [c for c in checks if not c.passed]
     assert not failed, failed
-    assert len(checks) == 9
+    assert len(checks) == 13
     assert "harmless: ok" in {c.name: c for c in checks}["check answers without motion"].detail
     server.terminate()
     _out, err = server.communicate(timeout=10)
@@ -82,3 +86,55 @@ def test_conformance_fails_a_check_that_passes_everything(port: int) -> None:
         checks = {c.name: c for c in run_checks(session, CELL, timeout_s=10.0)}
     assert checks["invalid trajectory is rejected without motion"].passed
     assert not checks["check answers without motion"].passed
+
+
+@pytest.mark.integration
+def test_touchpath_conformance_passes_the_doc_executor_rule_by_rule(
+    port: int, spawn: Callable[..., subprocess.Popen[str]], tmp_path: Path
+) -> None:
+    """`touchpath conformance` against the executor written from the docs alone (real time):
+    one PASS line per rule, the fault rule tested (not skipped), exit code 0."""
+    scene = tmp_path / "scene.json"
+    scene.write_text(json.dumps({"boxes": [], "start": [0.4, 0.0, 0.3, 0.0, 0.0, 0.0]}))
+    spawn(str(DOC_EXECUTOR), "--cell", CELL, "--port", str(port), "--scene", str(scene))
+    conf = spawn("-m", "touchpath.cli", "conformance", "--cell", CELL, "--port", str(port))
+    out, err = conf.communicate(timeout=120)
+    print(out)
+    lines = [ln for ln in out.splitlines() if ln.startswith(("PASS", "FAIL"))]
+    assert conf.returncode == 0, out + err
+    assert len(lines) == 13 and all(ln.startswith("PASS") for ln in lines), out
+    fault = next(ln for ln in lines if "a fault is not cached" in ln)
+    assert "not tested" not in fault, fault
+    assert out.strip().endswith("13 of 13 rules passed")
+
+
+class _FaultCachingNode(ExecutorNode):
+    """A node that breaks section 7: it caches faults like any other result."""
+
+    def _finish(self, job: Any, result: Result) -> None:
+        self._results[result.trajectory_id] = result
+        super()._finish(job, result)
+
+
+def test_conformance_fails_a_node_that_caches_faults(port: int) -> None:
+    """The fault rule fails when a resend after stop and home gets the cached fault."""
+    with (
+        open_session(make_config(port=port)) as session,
+        _FaultCachingNode(KinematicMockExecutor(time_scale=1.0), CELL, session),
+    ):
+        checks = {c.name: c for c in run_checks(session, CELL, timeout_s=10.0)}
+    rule = checks["a fault is not cached: after home the same id runs"]
+    assert not rule.passed and "must not be cached" in rule.detail, rule
+    assert checks["stop command is answered"].passed
+
+
+def test_conformance_fails_a_cell_with_two_executors(port: int) -> None:
+    """'one executor on the cell' fails, naming both, when two answer."""
+    with (
+        open_session(make_config(port=port)) as session,
+        ExecutorNode(KinematicMockExecutor(scene="a"), CELL, session),
+        ExecutorNode(KinematicMockExecutor(scene="b"), CELL, session, exclusive=False),
+    ):
+        checks = {c.name: c for c in run_checks(session, CELL, timeout_s=5.0)}
+    rule = checks["one executor on the cell"]
+    assert not rule.passed and "scene a" in rule.detail and "scene b" in rule.detail, rule

@@ -55,7 +55,7 @@ def test_the_planner_service_corrects_a_path_on_the_doc_executor(
     """Collision-free at the end, within the task's 20 attempts, with the documented sign
     and frame; the executor homed itself after every contact (its first-pose check passed)."""
     task = write_task(tmp_path, f"doc_{case}", path, TOOL_DOWN)
-    with doc_cell(tmp_path / "cell", port, scene) as cell:
+    with doc_cell(tmp_path / "cell", port, scene, ["--time-scale", "0"]) as cell:
         t0 = time.monotonic()
         code, summary = cell.run(task)
         took = time.monotonic() - t0

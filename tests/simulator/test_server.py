@@ -131,7 +131,7 @@ def test_sim_server_passes_the_bridge_conformance_suite():
         checks = run_checks(session, CELL, timeout_s=30.0)
     failed = [c for c in checks if not c.passed]
     assert not failed, failed
-    assert len(checks) == 9
+    assert len(checks) == 13
 
 
 @pytest.mark.integration

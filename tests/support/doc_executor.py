@@ -192,9 +192,16 @@ class Executor:
     """Serves one cell: keys of section 2, behaviour of sections 6-8."""
 
     def __init__(
-        self, session: zenoh.Session, cell: str, arm: Cell, start: np.ndarray, start_ref: np.ndarray
+        self,
+        session: zenoh.Session,
+        cell: str,
+        arm: Cell,
+        start: np.ndarray,
+        start_ref: np.ndarray,
+        time_scale: float = 1.0,
     ) -> None:
         self.s, self.cell, self.arm = session, cell, arm
+        self.time_scale = time_scale  # 1: the samples' times, 0: as fast as it computes
         self.codec = Codec("doc-executor")
         self.lock = threading.Lock()
         self.inbox: queue.Queue[tuple[str, Any]] = queue.Queue()
@@ -439,6 +446,7 @@ class Executor:
         self.halt = None
         threshold = float(msg["contact_force_threshold_n"])
         distance = 0.0
+        t_start = time.monotonic()
         for i in range(1, len(poses)):
             a, b = poses[i - 1], poses[i]
             n = max(
@@ -456,6 +464,10 @@ class Executor:
                         self.mode = "stopped"
                     return self.ending(msg, "fault", self.halt, distance=distance)
                 pose = a + (b - a) * (k / n)
+                t = float(times[i - 1] + (times[i] - times[i - 1]) * k / n)
+                wait = t_start + t * self.time_scale - time.monotonic()
+                if wait > 0:
+                    time.sleep(wait)  # follow the samples at their times (section 6)
                 wrench = self.arm.wrench(pose, R_ref)
                 with self.lock:
                     distance += float(np.linalg.norm(pose[:3] - self.p))
@@ -469,7 +481,7 @@ class Executor:
                         "joint_positions": pose.tolist(),
                         "progress": (i - 1) / (len(poses) - 1),  # last sample reached / (M-1)
                         "sample_index": i - 1,
-                        "time_s": float(times[i - 1] + (times[i] - times[i - 1]) * k / n),
+                        "time_s": t,
                     }
                     self.retrace()
                     return self.ending(msg, "contact", "", contact, distance, "retrace")
@@ -541,6 +553,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--scene", required=True, help="scene JSON (module docstring)")
     ap.add_argument("--moment-sign", type=float, default=1.0, choices=(1.0, -1.0))
     ap.add_argument("--frame", choices=("base", "tool"), default="base")
+    ap.add_argument("--time-scale", type=float, default=1.0, help="1 real time, 0 at once")
     args = ap.parse_args(argv)
     with open(args.scene) as f:
         scene = json.load(f)
@@ -562,7 +575,7 @@ def main(argv: list[str] | None = None) -> int:
     session = zenoh.open(conf)
     try:
         print(f"doc executor on cell {args.cell!r}", file=sys.stderr, flush=True)
-        return Executor(session, args.cell, arm, start, start_ref).serve(stop)
+        return Executor(session, args.cell, arm, start, start_ref, args.time_scale).serve(stop)
     finally:
         session.close()
 
