@@ -1,4 +1,11 @@
-"""The paper's 6-DOF arm (Appendix A, Table A1) built with MuJoCo's MjSpec, and its DH kinematics.
+"""The simulator's 6-DOF arms built with MuJoCo's MjSpec, and their DH kinematics.
+
+Two arms, chosen with ``touchpath sim --arm NAME`` (:data:`ARMS`): ``paper``, the paper's arm
+(Appendix A, Table A1; the default), and ``ur5e``, Universal Robots' UR5e from its published
+standard DH parameters (d1 = 0.1625, a2 = -0.425, a3 = -0.3922, d4 = 0.1333, d5 = 0.0997,
+d6 = 0.0996 m, alpha = [pi/2, 0, 0, pi/2, -pi/2, 0], no joint offsets), joint limits +-2 pi,
+180 deg/s per joint, reach 0.85 m. Each :class:`ArmSpec` carries its DH table, limits, a ready
+pose and its workspace; the rest of this module describes both.
 
 Kinematics: standard Denavit-Hartenberg, ``T_i = Rot_z(theta_i + offset_i) Trans_z(d_i)
 Trans_x(a_i) Rot_x(alpha_i)``, base frame = DH frame 0 = MuJoCo world frame (z up). The TCP
@@ -35,6 +42,7 @@ Decisions, and why:
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import mujoco
@@ -42,6 +50,7 @@ import numpy as np
 
 __all__ = [
     "ARMATURE",
+    "ARMS",
     "DOF",
     "JOINT_LIMITS",
     "JOINT_NAMES",
@@ -49,12 +58,16 @@ __all__ = [
     "KP",
     "KV",
     "MAX_REACH_M",
+    "PAPER_ARM",
     "PAPER_DH",
     "ROBOT_NAME",
+    "UR5E_ARM",
+    "ArmSpec",
     "DHRow",
     "add_arm",
     "dh_fk",
     "dh_transform",
+    "get_arm",
 ]
 
 ROBOT_NAME = "touchpath-paper-6dof"
@@ -86,6 +99,71 @@ JOINT_VEL_LIMITS = np.full(DOF, np.pi)  # (6,) rad/s
 # Upper bound on the TCP's distance from the shoulder (joint 2 axis point, on the base z axis
 # at d1): the sum of all link lengths after it. Used for the workspace check.
 MAX_REACH_M = float(sum(abs(r.d) + abs(r.a) for r in PAPER_DH[1:]))
+
+
+@dataclass(frozen=True, eq=False)
+class ArmSpec:
+    """One simulated arm: what the MuJoCo model, the IK and ``ExecutorInfo`` need of it.
+
+    ``dh`` standard DH rows; ``joint_limits`` (6, 2) rad; ``joint_vel_limits`` (6,) rad/s;
+    ``home_q`` (6,) rad a ready pose (TCP pointing down in front of the base), the IK seed
+    for a task's start pose; ``shoulder`` (3,) m and ``reach_m`` the workspace sphere
+    (``ExecutorInfo.workspace``).
+    """
+
+    name: str
+    robot: str
+    dh: tuple[DHRow, ...]
+    joint_limits: np.ndarray
+    joint_vel_limits: np.ndarray
+    home_q: np.ndarray
+    shoulder: tuple[float, float, float]
+    reach_m: float
+
+
+UR5E_DH: tuple[DHRow, ...] = (
+    DHRow(0.0, 0.1625, 0.0, np.pi / 2),
+    DHRow(0.0, 0.0, -0.425, 0.0),
+    DHRow(0.0, 0.0, -0.3922, 0.0),
+    DHRow(0.0, 0.1333, 0.0, np.pi / 2),
+    DHRow(0.0, 0.0997, 0.0, -np.pi / 2),
+    DHRow(0.0, 0.0996, 0.0, 0.0),
+)
+"""Universal Robots' published UR5e DH parameters (standard DH), theta_i = q_i."""
+
+PAPER_ARM = ArmSpec(
+    name="paper",
+    robot=ROBOT_NAME,
+    dh=PAPER_DH,
+    joint_limits=JOINT_LIMITS,
+    joint_vel_limits=JOINT_VEL_LIMITS,
+    # TCP near (0.5, 0, 0.3) m, pointing down.
+    home_q=np.array([-1.805, 0.201, -1.727, 0.0, 1.214, -1.805]),
+    shoulder=(0.0, 0.0, 0.106),
+    reach_m=0.95,
+)
+UR5E_ARM = ArmSpec(
+    name="ur5e",
+    robot="universal-robots-ur5e",
+    dh=UR5E_DH,
+    joint_limits=np.array([[-2 * np.pi, 2 * np.pi]] * DOF),
+    joint_vel_limits=np.full(DOF, np.pi),  # 180 deg/s, UR5e datasheet
+    # TCP near (0.45, 0.13, 0.3) m pointing down, elbow up, clear of the wrist singularity.
+    home_q=np.array([np.pi, -1.559, 2.058, -2.070, -np.pi / 2, 0.0]),
+    shoulder=(0.0, 0.0, 0.1625),
+    reach_m=0.85,
+)
+ARMS: dict[str, ArmSpec] = {arm.name: arm for arm in (PAPER_ARM, UR5E_ARM)}
+"""The arms ``touchpath sim --arm`` offers, by name; ``paper`` is the default."""
+
+
+def get_arm(name: str) -> ArmSpec:
+    """The arm called ``name``; ValueError listing the valid names otherwise."""
+    try:
+        return ARMS[name]
+    except KeyError:
+        raise ValueError(f"unknown arm {name!r}; valid: {', '.join(ARMS)}") from None
+
 
 # Servo and inertia figures (see the module docstring). Units: N m/rad, N m s/rad, kg m^2.
 KP = np.array([8000.0, 8000.0, 6000.0, 3000.0, 3000.0, 2000.0])
@@ -143,8 +221,8 @@ def _visual_capsule(body: mujoco.MjsBody, start: np.ndarray, end: np.ndarray, r:
     geom.density = 0.0
 
 
-def add_arm(spec: mujoco.MjSpec, table: tuple[DHRow, ...] = PAPER_DH) -> mujoco.MjsBody:
-    """Add the arm (bodies, joints, actuators, site ``tcp``, body ``held_object``) to ``spec``.
+def add_arm(spec: mujoco.MjSpec, arm: ArmSpec = PAPER_ARM) -> mujoco.MjsBody:
+    """Add ``arm`` (bodies, joints, actuators, site ``tcp``, body ``held_object``) to ``spec``.
 
     The base sits at the world origin. Actuators ``pos{i}`` (position, kp) and ``vel{i}``
     (velocity reference, kv) are added per joint, in that order: ``ctrl[:6]`` are joint
@@ -161,6 +239,7 @@ def add_arm(spec: mujoco.MjSpec, table: tuple[DHRow, ...] = PAPER_DH) -> mujoco.
     pedestal.group = 1
     pedestal.rgba = np.array([0.3, 0.3, 0.32, 1.0])
 
+    table = arm.dh
     parent = base
     for i, row in enumerate(table):
         link = parent.add_body(name=f"link{i + 1}")
@@ -177,7 +256,7 @@ def add_arm(spec: mujoco.MjSpec, table: tuple[DHRow, ...] = PAPER_DH) -> mujoco.
         joint.axis = np.array([0.0, 0.0, 1.0])
         joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
         # The spec's angle unit applies to joint ranges (MJCF's default is degrees).
-        joint.range = JOINT_LIMITS[i] * (180.0 / np.pi if spec.compiler.degree else 1.0)
+        joint.range = arm.joint_limits[i] * (180.0 / np.pi if spec.compiler.degree else 1.0)
         joint.armature = float(ARMATURE[i])
         # Link geometry in this body's frame: along z by d, then along the rotated x by a.
         elbow = np.array([0.0, 0.0, row.d])

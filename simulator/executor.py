@@ -42,7 +42,7 @@ from protocol.messages import (
     Trajectory,
     WorkspaceLimits,
 )
-from simulator.arm import DOF, JOINT_LIMITS, PAPER_DH, ROBOT_NAME
+from simulator.arm import DOF, PAPER_ARM, ArmSpec, get_arm
 from simulator.follow import follow, retrace, tick_references
 from simulator.ik import IKSolver
 from simulator.model import ArmModel, build_model
@@ -66,8 +66,10 @@ __all__ = [
 
 MAX_TCP_SPEED = 1.0  # m/s, the executor's own ceiling whatever the trajectory asks
 MAX_TCP_ANGULAR_SPEED = 2.0  # rad/s
-# A ready pose: TCP near (0.5, 0, 0.3) m in the base frame, pointing down.
-HOME_Q = np.array([-1.805, 0.201, -1.727, 0.0, 1.214, -1.805])
+# A ready pose of the paper's arm: TCP near (0.5, 0, 0.3) m in the base frame, pointing down.
+HOME_Q = PAPER_ARM.home_q
+START_CANDIDATES = 40
+"""Random IK restarts tried for a task's start pose on an arm its file has no seed for."""
 
 HomingMode = Literal["reset", "retrace"]
 
@@ -131,7 +133,9 @@ class MujocoExecutor(Executor):
     ``seed`` perturbs the scene and seeds the noise; ``noise_sigma`` (N, N m) is the wrench
     noise (None: the task's Table 3 level, 0 without a task); ``realtime`` paces motion to the
     wall clock; ``homing`` is how the arm returns after a contact. ``obstacles`` and
-    ``held_geoms`` (see :func:`simulator.model.build_model`) add test geometry.
+    ``held_geoms`` (see :func:`simulator.model.build_model`) add test geometry. ``arm``: the
+    robot (``simulator.arm.ARMS`` name or spec; the paper's by default); ``workspace``
+    defaults to that arm's reach about its shoulder.
     """
 
     def __init__(
@@ -142,18 +146,24 @@ class MujocoExecutor(Executor):
         noise_sigma: float | None = None,
         realtime: bool = False,
         homing: HomingMode = "reset",
-        workspace: Workspace = DEFAULT_WORKSPACE,
+        workspace: Workspace | None = None,
         max_tcp_speed: float = MAX_TCP_SPEED,
         obstacles: Any = (),
         held_geoms: Any = None,
+        arm: str | ArmSpec = PAPER_ARM,
     ) -> None:
         if homing not in ("reset", "retrace"):
             raise ValueError(f"homing must be 'reset' or 'retrace', got {homing!r}")
         self.realtime = realtime
         self.homing: HomingMode = homing
+        self.robot = get_arm(arm) if isinstance(arm, str) else arm
+        if workspace is None:
+            paper = self.robot is PAPER_ARM
+            robot = self.robot
+            workspace = DEFAULT_WORKSPACE if paper else Workspace(robot.shoulder, robot.reach_m)
         self.workspace = workspace
         self.max_tcp_speed = float(max_tcp_speed)
-        self._extra = {"obstacles": obstacles, "held_geoms": held_geoms}
+        self._extra = {"obstacles": obstacles, "held_geoms": held_geoms, "arm": self.robot}
         self._lock = threading.RLock()
         self._stop = threading.Event()
         self._busy = False
@@ -188,14 +198,55 @@ class MujocoExecutor(Executor):
 
     def _task_start_q(self) -> np.ndarray:
         task = self.task
+        home = self.robot.home_q
         if task is None:
-            return HOME_Q.copy()
-        seed_q = np.asarray(task.ik_seed_joints_rad or HOME_Q, dtype=float)
+            return home.copy()
         R_ref = quat_xyzw_to_matrix(np.asarray(task.reference_quat_xyzw))
         start = np.asarray(task.control_points[0], dtype=float)
         R = absolute_rotations(start[3:], R_ref)[0]
-        res = self.ik.solve(start[:3], R, seed_q, restarts=20)
-        return res.q if res.ok else seed_q
+        if self.robot is PAPER_ARM:
+            seed_q = np.asarray(task.ik_seed_joints_rad or home, dtype=float)
+            res = self.ik.solve(start[:3], R, seed_q, restarts=20)
+            return res.q if res.ok else seed_q
+        # The task's ik_seed_joints_rad are the paper arm's joints: search this arm's own.
+        return self._search_start_q(task, start, R)
+
+    def _search_start_q(self, task: Any, start: np.ndarray, R: np.ndarray) -> np.ndarray:
+        """A start configuration for an arm the task file has no seed for: of the IK solutions
+        of the start pose from the ready pose and from random restarts, those from which the
+        whole taught path solves on one branch, the one farthest from a singularity along it
+        (the smallest Jacobian singular value largest); else the one that gets furthest."""
+        from simulator.scene_dynamics import spline_poses
+
+        R_ref = quat_xyzw_to_matrix(np.asarray(task.reference_quat_xyzw))
+        path = spline_poses(task.control_points, 60)  # (60, 6)
+        rotations = absolute_rotations(path[:, 3:], R_ref)
+        rng = np.random.default_rng(0)
+        lo, hi = self.robot.joint_limits[:, 0], self.robot.joint_limits[:, 1]
+        best, best_score = self.robot.home_q.copy(), (-1, 0.0)
+        solved = 0
+        for k in range(START_CANDIDATES + 1):
+            seed_q = self.robot.home_q if k == 0 else rng.uniform(lo, hi)
+            res = self.ik.solve(start[:3], R, seed_q)
+            if not res.ok:
+                continue
+            # The same pose with every joint in [-pi, pi] (when the limits allow it): the
+            # most room to the limits of a +-2 pi arm for the corrections to come.
+            wrapped = (res.q + np.pi) % (2 * np.pi) - np.pi
+            q0 = np.where((wrapped >= lo) & (wrapped <= hi), wrapped, res.q)
+            along = self.ik.solve_path(path[:, :3], rotations, q0, first_restarts=0)
+            margin = 0.0
+            if along.ok:
+                solved += 1
+                margin = min(
+                    float(np.linalg.svd(self.ik.jacobian(q), compute_uv=False)[-1]) for q in along.q
+                )
+            score = (len(path) if along.ok else along.failed_index, margin)
+            if score > best_score:
+                best, best_score = q0, score
+            if solved >= 8:
+                break
+        return best
 
     def _reset_to(self, q: np.ndarray) -> None:
         self.sim.reset_scene_state()
@@ -207,11 +258,11 @@ class MujocoExecutor(Executor):
         """Robot name, DOF, joint limits (rad), DH table, max TCP speed, features."""
         return ExecutorInfo(
             sender="mujoco",
-            robot=ROBOT_NAME,
+            robot=self.robot.robot,
             dof=DOF,
-            joint_limits=JOINT_LIMITS.tolist(),
+            joint_limits=self.robot.joint_limits.tolist(),
             max_tcp_speed_m_s=self.max_tcp_speed,
-            dh=[list(row) for row in PAPER_DH],
+            dh=[list(row) for row in self.robot.dh],
             features=["reset_scene", "noise", "check"],
             scene=self.scene,
             workspace=WorkspaceLimits(

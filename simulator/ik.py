@@ -21,7 +21,7 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from simulator.arm import DOF, JOINT_LIMITS
+from simulator.arm import DOF
 from simulator.model import ArmModel
 from simulator.pose import rotation_error
 
@@ -79,8 +79,8 @@ class IKSolver:
         self.max_iter = max_iter
         self.damping_floor = damping_floor
         self.max_step = max_step
-        self.lower = JOINT_LIMITS[:, 0].copy()  # (6,)
-        self.upper = JOINT_LIMITS[:, 1].copy()  # (6,)
+        self.lower = arm.robot.joint_limits[:, 0].copy()  # (6,) the model's arm
+        self.upper = arm.robot.joint_limits[:, 1].copy()  # (6,)
         # Joints whose range spans a full turn take any angle modulo 2 pi: a single-pose solve
         # wraps them back into range instead of stalling at the limit.
         self.full_turn = (self.upper - self.lower) >= 2 * np.pi - 1e-9  # (6,) bool

@@ -24,7 +24,7 @@ from typing import Any, NamedTuple, Protocol
 import mujoco
 import numpy as np
 
-from simulator.arm import DOF, JOINT_NAMES, add_arm
+from simulator.arm import DOF, JOINT_NAMES, PAPER_ARM, ArmSpec, add_arm
 
 __all__ = [
     "HELD_FRICTION",
@@ -93,7 +93,8 @@ class ArmModel:
     """A compiled model and the indices the simulator reads.
 
     ``qpos_adr`` / ``dof_adr`` (6,) index the arm's joints in ``qpos`` / ``qvel``;
-    ``held_geoms`` are the geom ids of the held object (the only arm geoms that collide).
+    ``held_geoms`` are the geom ids of the held object (the only arm geoms that collide);
+    ``robot`` is the arm that was built (its DH table, limits, ready pose and workspace).
     """
 
     model: mujoco.MjModel
@@ -106,6 +107,7 @@ class ArmModel:
     seed: int = 0
     dynamics: Any = None
     info: dict[str, Any] = field(default_factory=dict)
+    robot: ArmSpec = PAPER_ARM
 
     def make_data(self) -> mujoco.MjData:
         """A fresh MjData for this model."""
@@ -178,12 +180,14 @@ def build_model(
     *,
     obstacles: Sequence[Any] = (),
     held_geoms: Sequence[Any] | None = None,
+    arm: ArmSpec = PAPER_ARM,
 ) -> ArmModel:
     """Build the model of ``task`` (a ``scenes.task.TaskSpec``, or None for arm + floor).
 
     ``seed`` drives the scene's perturbation (same seed, same obstacle placement).
     ``obstacles`` are extra world geoms (:class:`Primitive`, world frame) and ``held_geoms``
-    replaces the task's held object (TCP frame); both exist for tests and tools.
+    replaces the task's held object (TCP frame); both exist for tests and tools. ``arm``
+    is the robot (:data:`simulator.arm.ARMS`; the paper's by default).
     """
     rng = np.random.default_rng(seed)
     if task is None:
@@ -194,7 +198,7 @@ def build_model(
             raise ModelError(f"scene file {path} does not exist")
         spec = mujoco.MjSpec.from_file(str(path))
     _set_options(spec)
-    held = add_arm(spec)
+    held = add_arm(spec, arm)
     geoms = held_geoms if held_geoms is not None else (task.held_object if task else ())
     for prim in geoms:
         _add_primitive(held, prim, collide=True, massless=True)
@@ -214,7 +218,7 @@ def build_model(
     held_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "held_object")
     joint_ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, n) for n in JOINT_NAMES]
     held_geom_ids = frozenset(int(g) for g in np.flatnonzero(model.geom_bodyid == held_id))
-    arm = ArmModel(
+    built = ArmModel(
         model=model,
         tcp_site=tcp,
         held_body=held_id,
@@ -223,8 +227,9 @@ def build_model(
         dof_adr=model.jnt_dofadr[joint_ids].copy(),
         task=task,
         seed=seed,
+        robot=arm,
     )
-    assert arm.qpos_adr.shape == (DOF,)
+    assert built.qpos_adr.shape == (DOF,)
     if hooks is not None and hasattr(hooks, "make_dynamics"):
-        arm.dynamics = hooks.make_dynamics(model, task, np.random.default_rng([seed, 1]))
-    return arm
+        built.dynamics = hooks.make_dynamics(model, task, np.random.default_rng([seed, 1]))
+    return built

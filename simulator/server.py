@@ -9,6 +9,7 @@ hub: it listens on ``tcp/127.0.0.1:<port>`` unless told otherwise.
 Usage::
 
     touchpath sim --scene part_extraction --seed 3 --noise 0.1 [--realtime] [--cell cell1]
+    touchpath sim --arm ur5e --scene part_extraction     (Universal Robots' UR5e instead)
 """
 
 from __future__ import annotations
@@ -24,6 +25,9 @@ __all__ = ["add_arguments", "run"]
 
 log = logging.getLogger("touchpath.sim")
 
+ARM_NAMES = ("paper", "ur5e")
+"""The arms of ``simulator.arm.ARMS`` (named here so that ``--help`` needs no MuJoCo)."""
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Flags of ``touchpath sim``: scene, seed, noise, pacing, homing, watchdog, Zenoh."""
@@ -33,6 +37,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="scene name (see scenes/) or a task.json path; omitted: the bare arm over a floor",
     )
     parser.add_argument("--seed", type=int, default=0, help="scene perturbation and noise seed")
+    parser.add_argument(
+        "--arm",
+        choices=ARM_NAMES,
+        default="paper",
+        help="robot: the paper's arm (Table A1, default) or Universal Robots' UR5e",
+    )
     parser.add_argument(
         "--noise",
         type=float,
@@ -81,13 +91,15 @@ def run(args: argparse.Namespace) -> int:
                 noise_sigma=args.noise,
                 realtime=args.realtime,
                 homing=args.homing,
+                arm=args.arm,
             )
         )
         return built[0]
 
     def ready() -> None:
         log.info(
-            "simulator serving scene %s (seed %d, noise %.3g) on cell %r",
+            "simulator serving the %s arm, scene %s (seed %d, noise %.3g) on cell %r",
+            args.arm,
             args.scene or "(bare arm)",
             args.seed,
             getattr(built[0], "noise_sigma", 0.0),
