@@ -30,12 +30,17 @@ from planner.contact import Contact
 Array = NDArray[np.float64]
 
 __all__ = [
+    "MAX_CONTROL_POINTS",
     "MAX_MODE",
     "MIN_TURN_RAD",
     "SIMILAR_COS",
     "axis_for_mode",
     "explored_contacts",
+    "insert_at_segment",
+    "moved_near",
+    "repeats_earlier",
     "rotation_change",
+    "segment_of",
     "should_reverse",
     "turn_about",
 ]
@@ -129,3 +134,65 @@ def should_reverse(contacts: Sequence[Contact], modes: Sequence[int], streak: in
         if np.linalg.norm(new.moment) < 0.8 * np.linalg.norm(prev.moment):
             return False
     return True
+
+
+REPEAT_DISTANCE_M = 0.01
+"""A contact "repeats" the one before it when it lies within this of it (m) ..."""
+REPEAT_COS = 0.9
+"""... and its force points the same way (cosine above this)."""
+MAX_CONTROL_POINTS = 12
+MIN_SEGMENT_M = 0.02
+
+
+def repeats_earlier(contacts: Sequence[Contact]) -> bool:
+    """Whether the newest contact repeats the one before it (same place, same force
+    direction): the last correction left the path where it met that contact, and the next
+    would be the same (G1 takes the max over contacts, so a repeated contact adds nothing;
+    docs/method.md §9)."""
+    if len(contacts) < 2:
+        return False
+    new, old = contacts[-1], contacts[-2]
+    f_new, f_old = _unit(new.force), _unit(old.force)
+    if f_new is None or f_old is None or float(f_old @ f_new) < REPEAT_COS:
+        return False
+    return float(np.linalg.norm(old.position - new.position)) < REPEAT_DISTANCE_M
+
+
+STUCK_M = 0.005
+"""The path "did not move" near a contact when the last correction shifted it by less than
+this there (m)."""
+
+
+def moved_near(X_old: Array, X_new: Array, position: Array, n_samples: int = 201) -> float:
+    """How far (m) the path moved from X_old (N, 6) to X_new (N', 6) at the sample of X_new
+    nearest ``position`` (3,): positions at equal path parameter u."""
+    from planner.spline import basis
+
+    P_new = basis(X_new.shape[0], n_samples) @ np.asarray(X_new, dtype=float)[:, :3]
+    P_old = basis(X_old.shape[0], n_samples) @ np.asarray(X_old, dtype=float)[:, :3]
+    k = int(np.argmin(np.linalg.norm(P_new - np.asarray(position, dtype=float), axis=1)))
+    return float(np.linalg.norm(P_new[k] - P_old[k]))
+
+
+def segment_of(X: Array, position: Array, n_samples: int = 201) -> int:
+    """Index i of the spline segment (between control points i and i + 1 of X (N, 6)) whose
+    stretch of the path passes nearest ``position`` (3,), m."""
+    from planner.spline import basis
+
+    n = X.shape[0]
+    P = basis(n, n_samples) @ np.asarray(X, dtype=float)[:, :3]  # (n_samples, 3)
+    k = int(np.argmin(np.linalg.norm(P - np.asarray(position, dtype=float), axis=1)))
+    return min(int(k * (n - 1) / (n_samples - 1)), n - 2)
+
+
+def insert_at_segment(X: Array, X_init: Array, i: int) -> tuple[Array, Array] | None:
+    """X and X_init with the 6-D mean of control points i and i + 1 inserted between them
+    (as 4.5 inserts), or None when the path already has MAX_CONTROL_POINTS or the segment is
+    shorter than MIN_SEGMENT_M."""
+    X, X_init = np.asarray(X, dtype=float), np.asarray(X_init, dtype=float)
+    if X.shape[0] >= MAX_CONTROL_POINTS:
+        return None
+    if float(np.linalg.norm(X[i + 1, :3] - X[i, :3])) < MIN_SEGMENT_M:
+        return None
+    mid = 0.5 * (X[i] + X[i + 1])
+    return np.insert(X, i + 1, mid, axis=0), np.insert(X_init, i + 1, mid, axis=0)

@@ -33,8 +33,13 @@ from planner.explore import (
     MAX_MODE,
     MIN_TURN_RAD,
     SIMILAR_COS,
+    STUCK_M,
     explored_contacts,
+    insert_at_segment,
+    moved_near,
+    repeats_earlier,
     rotation_change,
+    segment_of,
     should_reverse,
 )
 from planner.guards import AvoidSet
@@ -301,11 +306,18 @@ def run_correction_loop(
                 st.status = "failed"
                 st.reason = "the executor faulted"
             else:
+                previous = st.X_moved
                 st.X_moved, st.X_init_moved = st.X.copy(), st.X_init.copy()
                 st.contacts.append(out.contact)
                 st.axis_modes.append(st.axis_modes[-1] if st.axis_modes else 0)
                 if method_explores(st) and should_reverse(st.contacts, st.axis_modes):
                     _next_mode(st, len(st.contacts) - 1, group=True)
+                if (
+                    previous is not None
+                    and repeats_earlier(st.contacts)
+                    and moved_near(previous, st.X, out.contact.position) < STUCK_M
+                ):
+                    _insert_at_contact(st, rec)
                 st.phase = "correct"
             emit(LoopEvent("followed", st, rec))
             continue
@@ -318,7 +330,9 @@ def run_correction_loop(
             break
         rec.cost_before, rec.cost_after = rep.cost_before, rep.cost_after
         rec.nfev, rec.seconds = rep.nfev, rep.seconds
-        rec.inserted, rec.insert_index, rec.e_max = rep.inserted, rep.insert_index, rep.e_max
+        if rep.inserted:  # else keep a point the repeat rule inserted (_insert_at_contact)
+            rec.inserted, rec.insert_index = True, rep.insert_index
+        rec.e_max = rep.e_max
         st.X, st.X_init = rep.X, rep.X_init
         st.phase = "follow"
         st.attempt += 1
@@ -353,6 +367,19 @@ def _similar(a: Contact, b: Contact) -> bool:
     if na < 1e-9 or nb < 1e-9:
         return False
     return float(a.moment @ b.moment / (na * nb)) > SIMILAR_COS
+
+
+def _insert_at_contact(st: LoopState, rec: AttemptRecord) -> None:
+    """The newest contact repeats the one before and the last correction left the path where
+    it was there (it lacks the freedom to move, e.g. next to the fixed start): give the path
+    a control point on the segment that met it (its 6-D neighbour mean, joining X_init as
+    4.5's insertion does) before correcting again."""
+    seg = segment_of(st.X, st.contacts[-1].position)
+    grown = insert_at_segment(st.X, st.X_init, seg)
+    if grown is None:
+        return
+    st.X, st.X_init = grown
+    rec.inserted, rec.insert_index = True, seg + 1
 
 
 def _last_moved(st: LoopState) -> AttemptRecord:
