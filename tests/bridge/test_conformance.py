@@ -5,10 +5,12 @@ from __future__ import annotations
 
 import json
 import subprocess
+import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 
 from bridge.conformance import run_checks
@@ -19,6 +21,7 @@ from protocol.messages import CheckReply, Result, Trajectory
 from protocol.session import make_config, open_session
 
 CELL = "conf"
+EXAMPLE = Path(__file__).resolve().parents[2] / "bridge" / "example_bridge.py"
 DOC_EXECUTOR = Path(__file__).resolve().parents[2] / "tests" / "support" / "doc_executor.py"
 
 
@@ -138,3 +141,50 @@ def test_conformance_fails_a_cell_with_two_executors(port: int) -> None:
         checks = {c.name: c for c in run_checks(session, CELL, timeout_s=5.0)}
     rule = checks["one executor on the cell"]
     assert not rule.passed and "scene a" in rule.detail and "scene b" in rule.detail, rule
+
+
+@pytest.mark.integration
+def test_the_example_bridge_passes_touchpath_conformance(
+    port: int, spawn: Callable[..., subprocess.Popen[str]]
+) -> None:
+    """docs/bridge.md's example (bridge/example_bridge.py, a vendor-controlled arm in real
+    time) passes every rule, the fault rule included; at most about 150 lines."""
+    assert len(EXAMPLE.read_text().splitlines()) <= 160
+    spawn("-m", "bridge.example_bridge", "--cell", CELL, "--port", str(port))
+    conf = spawn("-m", "touchpath.cli", "conformance", "--cell", CELL, "--port", str(port))
+    out, err = conf.communicate(timeout=120)
+    print(out)
+    assert conf.returncode == 0, out + err
+    fault = next(ln for ln in out.splitlines() if "a fault is not cached" in ln)
+    assert fault.startswith("PASS") and "not tested" not in fault, fault
+
+
+def test_the_example_bridge_reports_a_contact_in_the_protocols_convention(port: int) -> None:
+    """The fake vendor's F/T sensor gives what the tool exerts, in the tool frame; the bridge
+    turns it into the force on the object in base (out of the block: -x) and the moment
+    (p - p_tcp) x f about the TCP (probe tip 5 cm below it: about +y); it retraced home."""
+    from bridge.client import ExecutorClient
+    from bridge.example_bridge import ExampleBridge
+    from bridge.fake_vendor import FakeVendorArm
+    from protocol.examples import straight_trajectory
+
+    arm = FakeVendorArm(boxes=[((0.55, -0.5, 0.0), (0.7, 0.5, 0.4))])
+    with (
+        open_session(make_config(port=port)) as session,
+        ExecutorNode(ExampleBridge(arm), CELL, session),
+        ExecutorClient(session, CELL) as client,
+    ):
+        assert client.wait_executor(10.0)
+        time.sleep(0.3)  # the node hears the planner heartbeat
+        start = client.latest_state().tcp_pose
+        traj = straight_trajectory("t-block", start=(0.4, 0.0, 0.3), goal=(0.6, 0.0, 0.3),
+                                   speed_m_s=0.2)  # fmt: skip
+        traj = traj.model_copy(update={"poses": [[*p[:3], *start[3:]] for p in traj.poses]})
+        result = client.run(traj, timeout_s=20.0)
+    assert result.outcome == "contact" and result.homing == "retrace", result
+    assert result.contact is not None
+    f, n = np.array(result.contact.wrench[:3]), np.array(result.contact.wrench[3:])
+    assert f[0] < -2.0 and abs(f[1]) < 1e-9 and abs(f[2]) < 1e-9, f
+    np.testing.assert_allclose(n, np.cross([0.0, 0.0, -0.05], f), atol=1e-9)
+    assert 0.54 < result.contact.pose[0] < 0.56
+    np.testing.assert_allclose(arm.read_pose()[0], [0.4, 0.0, 0.3], atol=1e-6)
