@@ -1,5 +1,6 @@
 """One executor per cell, with real processes: a second `touchpath sim` on a cell refuses to
-serve within a second and names the cell and the first executor (docs/protocol.md section 8)."""
+serve within a second and names the cell and the first executor, and the planner service
+refuses to send to a cell where two executors answer (docs/protocol.md section 8)."""
 
 from __future__ import annotations
 
@@ -7,12 +8,16 @@ import subprocess
 import sys
 import time
 from collections.abc import Callable
+from pathlib import Path
 
 import pytest
 
 from bridge.client import ExecutorClient
+from bridge.mock import KinematicMockExecutor
+from bridge.node import ExecutorNode
 from bridge.serve import EXIT_CELL_TAKEN
 from protocol.session import make_config, open_session
+from tests.support.doc_cell import doc_cell, write_task
 
 CELL = "solo"
 
@@ -56,3 +61,31 @@ def _python_start_s() -> float:
         capture_output=True,
     )
     return time.monotonic() - t0
+
+
+@pytest.mark.integration
+def test_the_planner_service_refuses_to_send_to_a_cell_with_two_executors(
+    port: int, tmp_path: Path
+) -> None:
+    """The planner service and the doc executor as processes, and a second executor that
+    skips the check (in this process): `touchpath run` ends in error, the message naming both
+    executors, and neither moved."""
+    scene = {"boxes": [], "start": [0.4, -0.3, 0.3, 0.0, 0.0, 0.0]}
+    path = [[0.4, -0.3, 0.3, 0, 0, 0], [0.4, 0.0, 0.3, 0, 0, 0], [0.4, 0.3, 0.3, 0, 0, 0]]
+    task = write_task(tmp_path, "two_executors", path, (0.0, 0.0, 0.0, 1.0))
+    rogue = KinematicMockExecutor(scene="rogue")
+    with (
+        doc_cell(tmp_path / "cell", port, scene, ["--time-scale", "0"]) as cell,
+        open_session(make_config(port=port)) as session,
+        ExecutorNode(rogue, cell.name, session, exclusive=False),
+    ):
+        t0 = time.monotonic()
+        code, summary = cell.run(task, timeout_s=120)
+        took = time.monotonic() - t0
+        log = (cell.folder / "client.log").read_text()
+    error = str(summary.get("error", "")) + log
+    assert code != 0 and not summary.get("success"), (summary, log)
+    assert "has 2 executors" in error and "robot doc-executor" in error, error
+    assert "robot kinematic-mock" in error, error
+    assert rogue.executions == 0
+    print(f"run refused after {took:.2f} s: {summary.get('error')}")
