@@ -42,7 +42,14 @@ class LocalLink:
         return self.status
 
     def command(self, command: Command, timeout_s: float) -> CommandReply | None:
-        """Pass the command to the executor."""
+        """Do what ExecutorNode does with a command: ``home`` and ``stop`` call the executor's
+        own methods, the rest goes to ``configure``."""
+        if command.action == "home":
+            self.executor.home()
+            return CommandReply(command_id=command.command_id, ok=True)
+        if command.action == "stop":
+            self.executor.stop()
+            return CommandReply(command_id=command.command_id, ok=True)
         return self.executor.configure(command)
 
     def check(self, trajectory: Trajectory, timeout_s: float) -> CheckReply | None:
