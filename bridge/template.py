@@ -22,7 +22,7 @@ cell's ``executor`` certificate from ``touchpath certs``)::
     setup_logging(args)
     raise SystemExit(serve_executor(MyArmExecutor(...), args, "my-arm"))
 
-then run ``python -m bridge.conformance --cell cell1`` (``--secure certs``: it drives the arm
+then run ``touchpath conformance --cell cell1`` (``--secure certs``: it drives the arm
 as the planner) with the workspace clear.
 
 Conventions (docs/protocol.md): SI units; poses ``[x, y, z, rx, ry, rz]`` in ``base``, the
