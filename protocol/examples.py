@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from protocol.messages import (
+    CheckReply,
     Command,
     CommandReply,
     Contact,
@@ -96,6 +97,15 @@ def example_messages() -> dict[str, Message]:
         ),
         Command(**common, command_id="c1", action="reset_scene", scene="part_extraction", seed=3),
         CommandReply(**common, command_id="c1", ok=True),
+        CheckReply(
+            **common,
+            trajectory_id="run1-a2",
+            ok=False,
+            sample_index=41,
+            pose=[0.47, 0.04, 0.17, 0.0, 0.0, -0.9],
+            reason_kind="singularity",
+            reason="unreachable: IK failed (near a singularity: smallest singular value 0.021)",
+        ),
         ExecutorInfo(
             **common,
             robot="mock-6dof",
