@@ -25,6 +25,14 @@ library's exp, sin, cos, atan2 and acos, scalar calls, are not used there. Divis
 slowest vector operation, are shared: the two arctangents of a pair take one, and the sum of
 the three sigmoids of (20) another. The kernel's floors are kept: the bump is exp(-700)
 where t^2 >= 0.999 or the exponent is below -700.
+
+From _SKIP_MIN_CONTACTS contacts on, pairs that cannot raise the max are skipped
+(:func:`_g1_blocks`): per block of 8 poses, an upper bound of each contact's g1 over a
+region around the block (kept while later evaluations' poses stay in it) says which
+contacts can still raise a pose's running max; only those are computed, in runs of
+consecutive blocks. The max over the contacts computed is the max over all, so G1 is the
+same to the last bit; :func:`_adapt` turns the skipping off for a while where its
+bookkeeping costs more than it saves (contacts that all matter everywhere).
 """
 
 from __future__ import annotations
@@ -62,6 +70,7 @@ __all__ = [
     "exp_",
     "guard_total",
     "jit_cost",
+    "jit_cost_many",
     "jit_terms",
     "nelder_mead",
     "sincos_",
@@ -83,7 +92,12 @@ _P_AV, _P_BV, _P_APSI, _P_BPSI, _P_AP, _P_BP = 3, 4, 5, 6, 7, 8
 _P_A1, _P_A2, _P_A3, _P_A4 = 9, 10, 11, 12
 _P_WP, _P_WO = 13, 14
 _P_ORIENT = 15  # 1.0 when any contact has an orientation term
-_P_LEN = 16
+# skip the pairs that cannot raise the max (_g1_blocks): 0.0 never, 1.0 where it pays,
+# 2.0 always (_SKIP_MODES)
+_P_SKIP = 16
+_P_INV_G, _P_HALF, _P_INV_S2 = 17, 18, 19  # 1 / gamma_p, beta_p / (2 gamma_p), 1 / sigma_p^2
+_P_LEN = 20
+_SKIP_MODES = ("never", "auto", "always")
 
 # Columns of the guard array G (K, 10): penalties of ours outside the paper's cost
 # (planner.guards), zero where the path keeps clear of them.
@@ -99,6 +113,38 @@ GUARD_AVOID, GUARD_REACH, GUARD_FLOOR = 0.0, 1.0, 2.0
 # vectors, 6-9 quaternions [x, y, z, w], 10 the running max over contacts, 11-15 the
 # values carried between the loops of _pair_full.
 _S_ROWS = 16
+_BLOCK = 8  # poses per block of the bounds (one 512-bit vector); N_q is padded to blocks
+
+# Rows of the contacts' table CT, the first rows of the work array bnd (JitCost): the
+# columns of C transposed (padded to whole vectors), so that the bounds of one block are a
+# loop over contacts.
+_T_ROWS = _C_COLS
+# Below this many contacts every pair is computed (measured: the bounds cost more than they
+# save).
+_SKIP_MIN_CONTACTS = 8
+# The bounds' allowance for rounding: box, ball and half-angle widened by an absolute
+# margin (m, rad) far above the rounding of the pair loops, then the bound raised by a
+# relative slack.
+_B_MARGIN = 1e-9
+_B_MARGIN_REL = 1e-14
+_B_SLACK = 1e-9
+# Columns of the regions REG (blocks, _R_COLS): where a block's bounds hold (_refresh).
+# Also the contact of the largest bound (_R_SEED) and the least running max (_R_LOW).
+_R_CX, _R_H, _R_R2, _R_Q, _R_COS, _R_SIN, _R_SEED, _R_LOW = 0, 3, 6, 7, 11, 12, 13, 14
+_R_COLS = 15
+# How far a block's region reaches beyond its poses when it is made (m; rad of half-angle):
+# later evaluations whose poses stay inside reuse its bounds and their order.
+_REG_DP = 0.005
+_REG_DR = 0.005
+# The last row of bnd: whether skipping pays (_adapt): the average ratio of its estimated
+# cost to every pair's, evaluations left without skipping, and how many the last pause was.
+_A_RATIO, _A_HOLD, _A_WAIT = 0, 1, 2
+# Costs measured on the 2-core machine, in pair loops of one contact over one block (about
+# 75 ns with a moment): another call of the pair loops, a block's region test, testing one
+# contact on one block, a region made (plus per contact, its bound); a pair loop without a
+# moment costs _COST_POSITION.
+_COST_CALL, _COST_INSIDE, _COST_SCAN, _COST_REGION, _COST_BOUND = 0.9, 0.7, 0.03, 2.0, 0.35
+_COST_POSITION = 0.25
 
 jit_target.configure()  # before anything here is compiled or loaded from the cache
 
@@ -451,19 +497,20 @@ def _bump(
 
 
 @numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
-def _pair_position(P: Array, C: Array, c: int, prm: Array) -> None:
-    """P[10] = max(P[10], w1^p g1^p) over the poses for contact c (no moment)."""
-    beta, gamma, sigma = prm[_P_BETA], prm[_P_GAMMA], prm[_P_SIGMA]
-    inv_g = 1.0 / gamma
-    half = 0.5 * beta * inv_g
-    inv_s2 = 1.0 / (sigma * sigma)
+def _pair_position(P: Array, C: Array, c: int, prm: Array, k0: int, k1: int) -> None:
+    """P[10, k0:k1] = max(P[10], w1^p g1^p) over the poses k0..k1-1 for contact c (no
+    moment)."""
+    beta = prm[_P_BETA]
+    inv_g, half, inv_s2 = prm[_P_INV_G], prm[_P_HALF], prm[_P_INV_S2]
     cx, cy, cz = C[c, _C_P], C[c, _C_P + 1], C[c, _C_P + 2]
     fx, fy, fz = C[c, _C_F], C[c, _C_F + 1], C[c, _C_F + 2]
     has_f = C[c, _C_WP] > 0.0
     lnwp = C[c, _C_LNWP]
     hb = 0.5 * beta
     px, py, pz, best = P[0], P[1], P[2], P[10]
-    for k in range(best.shape[0]):
+    # an unsigned index: with a signed one from k0, numba's test for negative indices
+    # would stop LLVM from vectorising the loop
+    for k in range(np.uint64(k0), np.uint64(k1)):
         g, _ = _bump(
             px[k] - cx, py[k] - cy, pz[k] - cz, fx, fy, fz, hb, inv_g, half, inv_s2, lnwp, has_f
         )
@@ -478,20 +525,18 @@ _SIG_CLIP = 230.0
 
 
 @numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
-def _pair_full(P: Array, C: Array, c: int, prm: Array) -> None:
-    """P[10] = max(P[10], g1) over the poses for contact c with a moment: g1 = w1^p g1^p +
-    w1^o h^p (h^v + h^psi) of (10), (20). Three loops (rows P[11:16] carry the values
-    between them) rather than one: each is short enough for the processor to overlap
-    several poses' long dependency chains, and all four exponentials sit in the last (the
-    table lookups of exp_ are cheapest together; measured, 15-20 % faster than with one in
-    the first loop). The bump's 1 / (1 - t^2) and the two arctangents share one division,
-    the three sigmoids another."""
-    beta, gamma, sigma = prm[_P_BETA], prm[_P_GAMMA], prm[_P_SIGMA]
+def _pair_full(P: Array, C: Array, c: int, prm: Array, k0: int, k1: int) -> None:
+    """P[10, k0:k1] = max(P[10], g1) over the poses k0..k1-1 for contact c with a moment:
+    g1 = w1^p g1^p + w1^o h^p (h^v + h^psi) of (10), (20). Three loops (rows P[11:16]
+    carry the values between them) rather than one: each is short enough for the processor
+    to overlap several poses' long dependency chains, and all four exponentials sit in the
+    last (the table lookups of exp_ are cheapest together; measured, 15-20 % faster than
+    with one in the first loop). The bump's 1 / (1 - t^2) and the two arctangents share one
+    division, the three sigmoids another."""
+    beta = prm[_P_BETA]
     a_p, b_p = prm[_P_AP], prm[_P_BP]
     a_v, b_v, a_psi, b_psi = prm[_P_AV], prm[_P_BV], prm[_P_APSI], prm[_P_BPSI]
-    inv_g = 1.0 / gamma
-    half = 0.5 * beta * inv_g
-    inv_s2 = 1.0 / (sigma * sigma)
+    inv_g, half, inv_s2 = prm[_P_INV_G], prm[_P_HALF], prm[_P_INV_S2]
     cx, cy, cz = C[c, _C_P], C[c, _C_P + 1], C[c, _C_P + 2]
     fx, fy, fz = C[c, _C_F], C[c, _C_F + 1], C[c, _C_F + 2]
     vcx, vcy, vcz = C[c, _C_V], C[c, _C_V + 1], C[c, _C_V + 2]
@@ -503,8 +548,9 @@ def _pair_full(P: Array, C: Array, c: int, prm: Array) -> None:
     px, py, pz, best = P[0], P[1], P[2], P[10]
     qxa, qya, qza, qwa = P[6], P[7], P[8], P[9]
     one_m_t2, arg_a, x_p, half_psi, theta = P[11], P[12], P[13], P[14], P[15]
-    n = best.shape[0]
-    for k in range(n):  # the bump's pieces, and x of h^p = 1 / (1 + e^x)
+    # unsigned indices, as in _pair_position
+    lo, hi = np.uint64(k0), np.uint64(k1)
+    for k in range(lo, hi):  # the bump's pieces, and x of h^p = 1 / (1 + e^x)
         d2, t2, t2c, rho2 = _bump_geometry(
             px[k] - cx, py[k] - cy, pz[k] - cz, fx, fy, fz, hb, inv_g, half
         )
@@ -513,7 +559,7 @@ def _pair_full(P: Array, C: Array, c: int, prm: Array) -> None:
         arg_a[k] = rho2 * inv_s2 if (has_f and t2 < _T2_CLIP) else math.inf
         xp = a_p * (math.sqrt(d2) - b_p)
         x_p[k] = xp if xp < _SIG_CLIP else _SIG_CLIP
-    for k in range(n):  # the bump's exponent, psi / 2 and theta of q^q (x) conj(q^c)
+    for k in range(lo, hi):  # the bump's exponent, psi / 2 and theta of q^q (x) conj(q^c)
         qx, qy, qz, qw = qxa[k], qya[k], qza[k], qwa[k]
         vx = qw * bx + bw * qx + qy * bz - qz * by
         vy = qw * by + bw * qy + qz * bx - qx * bz
@@ -536,7 +582,7 @@ def _pair_full(P: Array, C: Array, c: int, prm: Array) -> None:
         arg_a[k] = (lnwp - dd * inv) - arg_a[k]  # 1 + ln w1^p - 1/(1 - t^2) - rho^2/sigma^2
         half_psi[k] = base_h + num_h * (den_t * a) * inv
         theta[k] = 2.0 * (base_t + num_t * (den_h * a) * inv)
-    for k in range(n):  # g1 = w1^p g1^p + w1^o (h^v + h^psi) / (1 + e^x), one division
+    for k in range(lo, hi):  # g1 = w1^p g1^p + w1^o (h^v + h^psi) / (1 + e^x), one division
         arg = arg_a[k]
         e = exp_(arg)
         gp = e if arg > _EXP_FLOOR else _FLOOR_VALUE
@@ -550,20 +596,402 @@ def _pair_full(P: Array, C: Array, c: int, prm: Array) -> None:
         best[k] = g if g > b else b
 
 
+# --- skipping pairs that cannot raise the max (9) ----------------------------------------
+# G1^q = max_i g1(x^q, c_i) is exact whatever the order of the contacts, and a pair whose g1
+# is at most the pose's running max leaves it unchanged. So per block of _BLOCK poses an
+# upper bound of each contact's g1 is kept (_refresh, vectorised over the contacts): over a
+# region a little larger than the block (its bounding box and ball and the largest turn
+# from its middle pose), reused while later evaluations' poses stay in it (_inside). Each
+# block's contact of the largest bound is evaluated first; then, contact by contact, only
+# on the runs of blocks where its bound exceeds the least running max of the block's
+# poses. The max, and so G1, is the one every pair would give, bit for bit.
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
+def _block_shape(P: Array, k0: int, k1: int, orient: bool) -> tuple[float, ...]:
+    """The poses k0..k1-1 (rows of P) as (centre x, y, z, half-widths x, y, z of their
+    bounding box, radius of the ball about its centre (m), quaternion [x, y, z, w] of the
+    middle pose, largest half-angle from it to a pose (rad), 1.0 if all are finite else
+    0.0), the widths widened by _B_MARGIN and _B_MARGIN_REL for rounding."""
+    xlo, xhi, fx = _span(P[0], k0, k1)
+    ylo, yhi, fy = _span(P[1], k0, k1)
+    zlo, zhi, fz = _span(P[2], k0, k1)
+    finite = fx and fy and fz
+    big = max(abs(xlo), abs(xhi), abs(ylo), abs(yhi), abs(zlo), abs(zhi))
+    margin = _B_MARGIN + _B_MARGIN_REL * big
+    cx, cy, cz = 0.5 * (xlo + xhi), 0.5 * (ylo + yhi), 0.5 * (zlo + zhi)
+    r2 = 0.0
+    for k in range(k0, k1):
+        dx, dy, dz = P[0, k] - cx, P[1, k] - cy, P[2, k] - cz
+        r2 = max(r2, dx * dx + dy * dy + dz * dz)
+    m = (k0 + k1 - 1) // 2
+    ax, ay, az, aw = P[6, m], P[7, m], P[8, m], P[9, m]
+    hr = 0.0
+    if orient:
+        # the largest atan2(|vec|, |w|) of q_k (x) conj(q_m), compared by cross products
+        ys, xs = 0.0, 1.0
+        for k in range(k0, k1):
+            qx, qy, qz, qw = P[6, k], P[7, k], P[8, k], P[9, k]
+            finite = finite and abs(qx) + abs(qy) + abs(qz) + abs(qw) < math.inf
+            vx = -qw * ax + aw * qx - qy * az + qz * ay
+            vy = -qw * ay + aw * qy - qz * ax + qx * az
+            vz = -qw * az + aw * qz - qx * ay + qy * ax
+            w = abs(qw * aw + qx * ax + qy * ay + qz * az)
+            sv = math.sqrt(vx * vx + vy * vy + vz * vz)
+            if sv * xs > ys * w:
+                ys, xs = sv, w
+        hr = atan2_nn(ys, xs) + _B_MARGIN
+    return (
+        cx, cy, cz, 0.5 * (xhi - xlo) + margin, 0.5 * (yhi - ylo) + margin,
+        0.5 * (zhi - zlo) + margin, math.sqrt(r2) + margin, ax, ay, az, aw, hr,
+        1.0 if finite else 0.0,
+    )  # fmt: skip
+
+
+@numba.njit(cache=True, inline="always")
+def _span(row: Array, k0: int, k1: int) -> tuple[float, float, bool]:
+    """(min, max, all finite) of row[k0:k1]."""
+    lo = row[k0]
+    hi = lo
+    finite = True
+    for k in range(k0, k1):
+        v = row[k]
+        finite = finite and abs(v) < math.inf
+        lo = v if v < lo else lo
+        hi = v if v > hi else hi
+    return lo, hi, finite
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH, inline="always")
+def _bound_geometry(
+    dx: float,
+    dy: float,
+    dz: float,
+    fx: float,
+    fy: float,
+    fz: float,
+    hx: float,
+    hy: float,
+    hz: float,
+    radius: float,
+    hb: float,
+    inv_g: float,
+    half: float,
+) -> tuple[float, float]:
+    """(t^2, rho^2) of the plateau bump at their least over a block, for the offset d of
+    the block's centre from the contact: s = d . f_hat ranges over s +- sum |f_i| h_i on
+    the box, t over the distance of that range from [-beta_p, 0], and rho, the distance
+    from the force's line (1-Lipschitz), is at least rho(centre) - radius."""
+    s = dx * fx + dy * fy + dz * fz
+    sw = abs(fx) * hx + abs(fy) * hy + abs(fz) * hz
+    u = (s - sw) + hb  # |s + beta_p / 2| at its least over [s - sw, s + sw]
+    u2 = -((s + sw) + hb)
+    u = u if u > u2 else u2
+    u = u if u > 0.0 else 0.0
+    t = u * inv_g - half
+    t = t if t > 0.0 else 0.0
+    rho2 = (dx * dx + dy * dy + dz * dz) - s * s
+    rho = math.sqrt(rho2 if rho2 > 0.0 else 0.0) - radius
+    rho = rho if rho > 0.0 else 0.0
+    return t * t, rho * rho
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
+def _block_bounds(
+    ub: Array, CT: Array, n: int, shape: tuple[float, ...], prm: Array, orient: bool
+) -> None:
+    """ub[c] >= g1 of contact c < n (column c of CT) at every pose of the block ``shape``
+    (_block_shape), as _pair_full / _pair_position compute it: the position term at the
+    least t and rho over the block (exactly the floor where the bump is 0 on all of it),
+    h^p at the least distance, h^psi at the least angle (the rotation angle is a metric:
+    psi >= psi(middle pose) - 2 h_r), h^v at the largest theta; raised by _B_SLACK for
+    rounding."""
+    cx, cy, cz, hx, hy, hz, radius, ax, ay, az, aw, hr, _ = shape
+    beta = prm[_P_BETA]
+    inv_g, half, inv_s2 = prm[_P_INV_G], prm[_P_HALF], prm[_P_INV_S2]
+    hb = 0.5 * beta
+    pcx, pcy, pcz = CT[_C_P], CT[_C_P + 1], CT[_C_P + 2]
+    fxa, fya, fza = CT[_C_F], CT[_C_F + 1], CT[_C_F + 2]
+    wpa, lnwpa = CT[_C_WP], CT[_C_LNWP]
+    up = 1.0 + _B_SLACK
+    if not orient:
+        for c in range(n):
+            dx, dy, dz = cx - pcx[c], cy - pcy[c], cz - pcz[c]
+            fx, fy, fz = fxa[c], fya[c], fza[c]
+            t2, rm2 = _bound_geometry(dx, dy, dz, fx, fy, fz, hx, hy, hz, radius, hb, inv_g, half)
+            arg = lnwpa[c] - 1.0 / (1.0 - min(t2, _T2_CLIP)) - rm2 * inv_s2
+            e = exp_(arg)
+            e = e if e > _FLOOR_VALUE else _FLOOR_VALUE
+            ub[c] = e * up if (wpa[c] > 0.0 and t2 < _T2_CLIP) else _FLOOR_VALUE
+        return
+    a_p, b_p = prm[_P_AP], prm[_P_BP]
+    a_v, b_v, a_psi, b_psi = prm[_P_AV], prm[_P_BV], prm[_P_APSI], prm[_P_BPSI]
+    tan_h = math.tan(hr) if hr < 1.5 else math.inf
+    bxa, bya, bza, bwa = CT[_C_Q], CT[_C_Q + 1], CT[_C_Q + 2], CT[_C_Q + 3]
+    vcxa, vcya, vcza = CT[_C_V], CT[_C_V + 1], CT[_C_V + 2]
+    woa = CT[_C_WO]
+    for c in range(n):
+        dx, dy, dz = cx - pcx[c], cy - pcy[c], cz - pcz[c]
+        fx, fy, fz = fxa[c], fya[c], fza[c]
+        t2, rm2 = _bound_geometry(dx, dy, dz, fx, fy, fz, hx, hy, hz, radius, hb, inv_g, half)
+        ex = abs(dx) - hx
+        ey = abs(dy) - hy
+        ez = abs(dz) - hz
+        ex = ex if ex > 0.0 else 0.0
+        ey = ey if ey > 0.0 else 0.0
+        ez = ez if ez > 0.0 else 0.0
+        dmin = math.sqrt(ex * ex + ey * ey + ez * ez)  # from the box to the contact
+        bx, by, bz, bw = bxa[c], bya[c], bza[c], bwa[c]
+        vx = aw * bx + bw * ax + ay * bz - az * by
+        vy = aw * by + bw * ay + az * bx - ax * bz
+        vz = aw * bz + bw * az + ax * by - ay * bx
+        w = aw * bw - ax * bx - ay * by - az * bz
+        sv = math.sqrt(vx * vx + vy * vy + vz * vz)
+        base_h, num_h, den_h = atan_ratio(sv, abs(w))
+        a = 1.0 - min(t2, _T2_CLIP)
+        inv = 1.0 / (a * den_h)
+        arg = (lnwpa[c] - den_h * inv) - rm2 * inv_s2
+        half0 = base_h + num_h * a * inv  # psi / 2 at the middle pose
+        hm = half0 - hr  # least psi / 2 over the block
+        # theta: a pose's turn from the middle pose, at most h_r, moves the axis of
+        # q (x) conj(q^c) by at most dev = asin(tan h_r / sin(psi_m / 2)) and keeps the sign
+        # of w where h_r + psi_m / 2 < pi / 2, so theta <= theta(middle pose) + dev; else
+        # (and where psi may be too small for an axis) theta <= pi
+        dot = vx * vcxa[c] + vy * vcya[c] + vz * vcza[c]
+        c0 = dot / math.copysign(sv + 1e-300, w)
+        c0 = c0 if c0 > -1.0 else -1.0
+        c0 = c0 if c0 < 1.0 else 1.0
+        r = tan_h * math.sqrt(sv * sv + w * w) / (sv + 1e-300)
+        ok = hm > 1e-6 and hr + half0 < 0.5 * math.pi - 1e-6 and r < 1.0
+        r = r if r < 1.0 else 1.0
+        cd = math.sqrt(1.0 - r * r)  # cos dev
+        cm = c0 * cd - math.sqrt(1.0 - c0 * c0) * r  # cos(theta_m + dev)
+        cm = cm if (ok and c0 > -cd) else -1.0
+        cm = cm if cm > -1.0 else -1.0
+        base_t, num_t, den_t = acos_ratio(cm)
+        xv = -a_v * (2.0 * (base_t + num_t / den_t) + 1e-6 - b_v)
+        hm = hm if hm > 0.0 else 0.0
+        xs = a_psi * (2.0 * hm - b_psi)
+        xp = a_p * (dmin - b_p)
+        e = exp_(arg)
+        ev = exp_(xv if xv < _SIG_CLIP else _SIG_CLIP)
+        es = exp_(xs if xs < _SIG_CLIP else _SIG_CLIP)
+        ep = exp_(xp if xp < _SIG_CLIP else _SIG_CLIP)
+        e = e if e > _FLOOR_VALUE else _FLOOR_VALUE
+        gp = e * up if (wpa[c] > 0.0 and t2 < _T2_CLIP) else _FLOOR_VALUE
+        go = woa[c] * (2.0 + ev + es) / ((1.0 + ep) * (1.0 + ev) * (1.0 + es))
+        ub[c] = gp + go * up
+
+
+@numba.njit(cache=True, inline="always")
+def _pair(P: Array, C: Array, c: int, prm: Array, k0: int, k1: int, orient: bool) -> None:
+    """Raise the running max P[10, k0:k1] by contact c's g1."""
+    if orient and C[c, _C_WO] > 0.0:
+        _pair_full(P, C, c, prm, k0, k1)
+    else:
+        _pair_position(P, C, c, prm, k0, k1)
+
+
 @numba.njit(cache=True)
-def _g1_total(nq: int, C: Array, prm: Array, scratch: Array) -> float:
+def _least(row: Array, k0: int, k1: int) -> float:
+    """min(row[k0:k1])."""
+    m = row[k0]
+    for k in range(k0 + 1, k1):
+        v = row[k]
+        m = v if v < m else m
+    return m
+
+
+@numba.njit(cache=True, error_model="numpy", fastmath=_PAIR_MATH)
+def _inside(P: Array, k0: int, k1: int, reg: Array) -> bool:
+    """Whether the poses k0..k1-1 all lie in the block's region reg (_refresh): in its box
+    and ball, and turned from its quaternion by at most its half-angle (compared as
+    |vec| cos <= |w| sin); False for a NaN."""
+    inside = True
+    cx, cy, cz = reg[_R_CX], reg[_R_CX + 1], reg[_R_CX + 2]
+    ax, ay, az, aw = reg[_R_Q], reg[_R_Q + 1], reg[_R_Q + 2], reg[_R_Q + 3]
+    r2, cos_l, sin_l = reg[_R_R2], reg[_R_COS], reg[_R_SIN]
+    for k in range(k0, k1):
+        dx, dy, dz = P[0, k] - cx, P[1, k] - cy, P[2, k] - cz
+        inside = inside and abs(dx) <= reg[_R_H] and abs(dy) <= reg[_R_H + 1]
+        inside = inside and abs(dz) <= reg[_R_H + 2] and dx * dx + dy * dy + dz * dz <= r2
+        qx, qy, qz, qw = P[6, k], P[7, k], P[8, k], P[9, k]
+        vx = -qw * ax + aw * qx - qy * az + qz * ay
+        vy = -qw * ay + aw * qy - qz * ax + qx * az
+        vz = -qw * az + aw * qz - qx * ay + qy * ax
+        w = abs(qw * aw + qx * ax + qy * ay + qz * az)
+        inside = inside and math.sqrt(vx * vx + vy * vy + vz * vz) * cos_l <= w * sin_l
+    return inside
+
+
+@numba.njit(cache=True)
+def _refresh(
+    P: Array, k0: int, k1: int, b: int, REG: Array, UB: Array, CT: Array, prm: Array,
+    orient: bool, n: int,
+) -> None:  # fmt: skip
+    """Block b's region from its poses k0..k1-1 (their box, ball and largest half-angle
+    widened by _REG_DP, _REG_DR, so that nearby evaluations reuse it), its contacts'
+    bounds over the region UB[b] and the contact of the largest, REG[b, _R_SEED]; where a
+    pose or a bound is not finite, the region is empty and every bound inf."""
+    shape = _block_shape(P, k0, k1, orient)
+    reg = REG[b]
+    ub = UB[b]
+    reg[_R_SEED] = 0.0
+    if shape[12] == 0.0:
+        reg[_R_R2] = -1.0  # no pose is inside
+        ub[:] = math.inf
+        return
+    cx, cy, cz, hx, hy, hz, radius, ax, ay, az, aw, hr, _ = shape
+    hx, hy, hz, radius = hx + _REG_DP, hy + _REG_DP, hz + _REG_DP, radius + _REG_DP
+    hr = min(hr + _REG_DR, 0.5 * math.pi) if orient else 0.5 * math.pi
+    reg[_R_CX], reg[_R_CX + 1], reg[_R_CX + 2] = cx, cy, cz
+    reg[_R_H], reg[_R_H + 1], reg[_R_H + 2] = hx, hy, hz
+    reg[_R_Q], reg[_R_Q + 1], reg[_R_Q + 2], reg[_R_Q + 3] = ax, ay, az, aw
+    reg[_R_R2] = radius * radius
+    reg[_R_COS], reg[_R_SIN] = math.cos(hr), math.sin(hr)
+    m = _B_MARGIN  # the test in _inside is rounded: the bounds hold on a slightly larger region
+    region = (cx, cy, cz, hx + m, hy + m, hz + m, radius + m, ax, ay, az, aw, hr + m, 1.0)
+    _block_bounds(ub, CT, -(-n // 8) * 8, region, prm, orient)
+    seed = 0
+    top = ub[0]
+    for c in range(n):
+        if not abs(ub[c]) < math.inf:  # cannot happen with finite contacts; never trusted
+            reg[_R_R2] = -1.0
+            ub[:] = math.inf
+            return
+        if ub[c] > top:
+            top = ub[c]
+            seed = c
+    reg[_R_SEED] = seed
+
+
+@numba.njit(cache=True)
+def _g1_blocks(
+    nq: int, C: Array, prm: Array, P: Array, CT: Array, REG: Array, UB: Array, orient: bool
+) -> tuple[int, int, int]:
+    """The running max over contacts P[10, :nq] of (9), skipping the pairs of a contact
+    and a block of poses whose bound cannot raise it (see the section comment above):
+    first each block's contact of the largest bound, then contact by contact, over runs of
+    consecutive blocks where its bound exceeds the least running max of the block. Returns
+    (pair blocks computed, calls of the pair loops, regions made) for _g1_total."""
+    n = C.shape[0]
+    nb = -(-nq // _BLOCK)
+    best = P[10]
+    made = 0
+    for b in range(nb):
+        k0 = b * _BLOCK
+        k1 = min(k0 + _BLOCK, nq)
+        if not _inside(P, k0, k1, REG[b]):
+            _refresh(P, k0, k1, b, REG, UB, CT, prm, orient, n)
+            made += 1
+    seeds = REG[:, _R_SEED]
+    work = 0
+    calls = 0
+    b = 0
+    while b < nb:  # each block's seed, in runs of blocks that share it
+        e = b + 1
+        while e < nb and seeds[e] == seeds[b]:
+            e += 1
+        _pair(P, C, int(seeds[b]), prm, b * _BLOCK, e * _BLOCK, orient)
+        work += e - b
+        calls += 1
+        b = e
+    low = REG[:, _R_LOW]
+    for b in range(nb):
+        low[b] = _least(best, b * _BLOCK, min(b * _BLOCK + _BLOCK, nq))
+    for c in range(n):
+        b = 0
+        while b < nb:
+            if not _needed(UB, seeds, low, b, c):
+                b += 1
+                continue
+            # a run of needed blocks, through c's own seed blocks and single blocks that
+            # are not needed (computing them again costs less than another call)
+            e = b + 1
+            last = e
+            while e < nb:
+                if _needed(UB, seeds, low, e, c):
+                    e += 1
+                    last = e
+                elif seeds[e] == c or (e + 1 < nb and _needed(UB, seeds, low, e + 1, c)):
+                    e += 1
+                else:
+                    break
+            _pair(P, C, c, prm, b * _BLOCK, last * _BLOCK, orient)
+            work += last - b
+            calls += 1
+            for j in range(b, last):
+                low[j] = _least(best, j * _BLOCK, min(j * _BLOCK + _BLOCK, nq))
+            b = last
+    return work, calls, made
+
+
+@numba.njit(cache=True, inline="always")
+def _needed(UB: Array, seeds: Array, low: Array, b: int, c: int) -> bool:
+    """Whether contact c can raise the running max on block b (and is not its seed)."""
+    return seeds[b] != c and UB[b, c] > low[b]
+
+
+@numba.njit(cache=True)
+def _skipping(mode: float, state: Array) -> bool:
+    """Whether this evaluation skips pairs: always (mode 2), never (0), or (1) unless
+    _adapt has paused it (then one evaluation of the pause passes)."""
+    if mode == 2.0 or (mode == 1.0 and state[_A_HOLD] <= 0.0):
+        return True
+    state[_A_HOLD] -= 1.0
+    return False
+
+
+@numba.njit(cache=True)
+def _g1_skip(nq: int, C: Array, prm: Array, P: Array, bnd: Array, orient: bool) -> None:
+    """_g1_blocks on the views of bnd (see JitCost), then (mode 1) _adapt."""
+    nb = P.shape[1] // _BLOCK
+    CT = bnd[:_T_ROWS]
+    UB = bnd[_T_ROWS : _T_ROWS + nb]
+    REG = bnd[_T_ROWS + nb : _T_ROWS + 2 * nb]
+    work, calls, made = _g1_blocks(nq, C, prm, P, CT, REG, UB, orient)
+    if prm[_P_SKIP] == 1.0:
+        _adapt(bnd[bnd.shape[0] - 1], work, calls, made, C.shape[0], nb, orient)
+
+
+@numba.njit(cache=True)
+def _adapt(state: Array, work: int, calls: int, made: int, n: int, nb: int, orient: bool) -> None:
+    """After an evaluation with skipping: its cost against computing every pair, both
+    estimated in pair loops over one block (_COST_*), averaged over evaluations; where
+    skipping costs more, every pair is computed for the next _A_HOLD evaluations (16,
+    doubling up to 512 while it keeps costing more)."""
+    unit = 1.0 if orient else _COST_POSITION
+    skip = work + (calls * _COST_CALL + nb * _COST_INSIDE + n * nb * _COST_SCAN) / unit
+    skip += made * (_COST_REGION + _COST_BOUND * n) / unit
+    ratio = skip / (n * nb + n * _COST_CALL / unit)
+    state[_A_RATIO] = 0.75 * state[_A_RATIO] + 0.25 * ratio
+    if state[_A_RATIO] > 1.0:
+        state[_A_WAIT] = min(2.0 * state[_A_WAIT], 512.0) if state[_A_WAIT] > 0.0 else 16.0
+        state[_A_HOLD] = state[_A_WAIT]
+        state[_A_RATIO] = 1.0
+    elif state[_A_RATIO] < 0.8:
+        state[_A_WAIT] = 0.0
+
+
+@numba.njit(cache=True)
+def _g1_total(nq: int, C: Array, prm: Array, scratch: Array, bnd: Array) -> float:
     """G1 of (8): the sum over poses of the max over contacts of g1 (9), (10), (20).
 
     Contacts outer, poses inner: per contact branch-free loops over the poses (rows of
-    ``scratch``) raise each pose's running max; LLVM vectorises them.
+    ``scratch``) raise each pose's running max; LLVM vectorises them. From
+    _SKIP_MIN_CONTACTS contacts on, block by block and only the pairs that can raise the
+    max (_g1_blocks); the max is the same.
     """
     orient = prm[_P_ORIENT] != 0.0
     _fill_pose_rows(nq, scratch, orient)
-    for c in range(C.shape[0]):
-        if orient and C[c, _C_WO] > 0.0:
-            _pair_full(scratch, C, c, prm)
-        else:
-            _pair_position(scratch, C, c, prm)
+    if C.shape[0] >= _SKIP_MIN_CONTACTS and _skipping(prm[_P_SKIP], bnd[bnd.shape[0] - 1]):
+        _g1_skip(nq, C, prm, scratch, bnd, orient)
+    else:
+        for c in range(C.shape[0]):
+            if orient and C[c, _C_WO] > 0.0:
+                _pair_full(scratch, C, c, prm, 0, scratch.shape[1])
+            else:
+                _pair_position(scratch, C, c, prm, 0, scratch.shape[1])
     total = 0.0
     best = scratch[10]
     for k in range(nq):
@@ -618,12 +1046,20 @@ def _segment(X: Array, i: int, wp: float, wo: float) -> float:
 
 @numba.njit(cache=True)
 def jit_terms(
-    z: Array, X: Array, BT: Array, z_init: Array, C: Array, prm: Array, scratch: Array
+    z: Array,
+    X: Array,
+    BT: Array,
+    z_init: Array,
+    C: Array,
+    prm: Array,
+    scratch: Array,
+    bnd: Array,
 ) -> tuple[float, float, float, float]:
-    """(G1, G2, G3, G4) at the free variables z; X and scratch are work arrays."""
+    """(G1, G2, G3, G4) at the free variables z; X, scratch and bnd are work arrays (bnd
+    also holds the contacts' table, see JitCost)."""
     _fill_poses(z, X, BT, scratch)
     nq = BT.shape[1]
-    g1 = _g1_total(nq, C, prm, scratch) if C.shape[0] > 0 else 0.0
+    g1 = _g1_total(nq, C, prm, scratch, bnd) if C.shape[0] > 0 else 0.0
     g2, g3, g4 = _shape_terms(z, X, scratch, nq, z_init, prm)
     return g1, g2, g3, g4
 
@@ -670,16 +1106,43 @@ def guard_total(nq: int, P: Array, G: Array) -> float:
 
 @numba.njit(cache=True)
 def jit_cost(
-    z: Array, X: Array, BT: Array, z_init: Array, C: Array, prm: Array, scratch: Array, G: Array
+    z: Array,
+    X: Array,
+    BT: Array,
+    z_init: Array,
+    C: Array,
+    prm: Array,
+    scratch: Array,
+    bnd: Array,
+    G: Array,
 ) -> float:
     """L(z) of (7) with BT = B^T (N, N_q), plus the guards G (K, 10) (none: the paper's L);
-    X (N, 6) and scratch (16, N_q rounded up to a multiple of 8, row 9 ones) are work
-    arrays."""
-    g1, g2, g3, g4 = jit_terms(z, X, BT, z_init, C, prm, scratch)
+    X (N, 6), scratch (_S_ROWS, N_q rounded up to a multiple of 8, row 9 ones) and bnd
+    (the contacts' table and the bounds' work space, see JitCost) are work arrays."""
+    g1, g2, g3, g4 = jit_terms(z, X, BT, z_init, C, prm, scratch, bnd)
     cost = prm[_P_A1] * g1 + prm[_P_A2] * g2 + prm[_P_A3] * g3 + prm[_P_A4] * g4
     if G.shape[0] > 0:
         cost += guard_total(BT.shape[1], scratch, G)
     return cost
+
+
+@numba.njit(cache=True)
+def jit_cost_many(
+    Z: Array,
+    X: Array,
+    BT: Array,
+    z_init: Array,
+    C: Array,
+    prm: Array,
+    scratch: Array,
+    bnd: Array,
+    G: Array,
+) -> Array:
+    """jit_cost at each row of Z (M, 6 D), in one compiled call (for timing and tests)."""
+    out = np.empty(Z.shape[0])
+    for i in range(Z.shape[0]):
+        out[i] = jit_cost(Z[i], X, BT, z_init, C, prm, scratch, bnd, G)
+    return out
 
 
 # --- Nelder-Mead (planner.optimizer_jit) ------------------------------------------------
@@ -739,9 +1202,10 @@ def nelder_mead(
     C: Array,
     prm: Array,
     scratch: Array,
+    bnd: Array,
     G: Array,
 ) -> tuple[Array, float, int, int, bool]:
-    """SciPy's Nelder-Mead on jit_cost(., X, BT, z_init, C, prm, scratch, G); returns
+    """SciPy's Nelder-Mead on jit_cost(., X, BT, z_init, C, prm, scratch, bnd, G); returns
     (x, fun, nfev, nit, converged). See :mod:`planner.optimizer_jit`; it lives here so that
     numba's cache, invalidated per defining file, never pairs it with a stale objective.
 
@@ -762,7 +1226,7 @@ def nelder_mead(
         if nfev >= maxfev:
             break
         nfev += 1
-        fsim[k] = jit_cost(sim[k], X, BT, z_init, C, prm, scratch, G)
+        fsim[k] = jit_cost(sim[k], X, BT, z_init, C, prm, scratch, bnd, G)
     _sort_order(order, fsim)
     nit = 1
     converged = False
@@ -784,7 +1248,7 @@ def nelder_mead(
         for k in range(n):
             xr[k] = (1 + rho) * xbar[k] - rho * worst[k]
         nfev += 1  # nfev < maxfev here
-        fxr = jit_cost(xr, X, BT, z_init, C, prm, scratch, G)
+        fxr = jit_cost(xr, X, BT, z_init, C, prm, scratch, bnd, G)
         spent = False
         shrink = False
         new_f = f_worst
@@ -795,7 +1259,7 @@ def nelder_mead(
                 spent = True
             else:
                 nfev += 1
-                fxe = jit_cost(xe, X, BT, z_init, C, prm, scratch, G)
+                fxe = jit_cost(xe, X, BT, z_init, C, prm, scratch, bnd, G)
                 if fxe < fxr:
                     worst[:] = xe
                     new_f = fxe
@@ -812,7 +1276,7 @@ def nelder_mead(
                 spent = True
             else:
                 nfev += 1
-                fxc = jit_cost(xc, X, BT, z_init, C, prm, scratch, G)
+                fxc = jit_cost(xc, X, BT, z_init, C, prm, scratch, bnd, G)
                 if fxc <= fxr:
                     worst[:] = xc
                     new_f = fxc
@@ -825,7 +1289,7 @@ def nelder_mead(
                 spent = True
             else:
                 nfev += 1
-                fxcc = jit_cost(xc, X, BT, z_init, C, prm, scratch, G)
+                fxcc = jit_cost(xc, X, BT, z_init, C, prm, scratch, bnd, G)
                 if fxcc < f_worst:
                     worst[:] = xc
                     new_f = fxcc
@@ -842,7 +1306,7 @@ def nelder_mead(
                     spent = True
                     break
                 nfev += 1
-                fsim[order[j]] = jit_cost(row, X, BT, z_init, C, prm, scratch, G)
+                fsim[order[j]] = jit_cost(row, X, BT, z_init, C, prm, scratch, bnd, G)
         if not spent:
             nit += 1
         _sort_order(order, fsim)
@@ -882,18 +1346,34 @@ class JitCost(PathCoordinates):
         prm[[_P_A1, _P_A2, _P_A3, _P_A4]] = p.alpha
         prm[[_P_WP, _P_WO]] = p.w_p, p.w_o
         prm[_P_ORIENT] = float(np.any(self.C[:, _C_WO] > 0.0))
+        prm[_P_SKIP] = 1.0
+        inv_g = 1.0 / p.gamma_p  # the pair loops' constants, rounded as they computed them
+        prm[[_P_INV_G, _P_HALF, _P_INV_S2]] = (
+            inv_g, 0.5 * p.beta_p * inv_g, 1.0 / (p.sigma_p * p.sigma_p),
+        )  # fmt: skip
         self.prm = prm
         # pose rows for the pair loops (see _g1_total), padded to a multiple of 8 (whole
         # vectors, no tail); the padding holds the identity quaternion, a valid pose.
-        self.scratch = np.zeros((_S_ROWS, -(-p.n_q // 8) * 8))
+        self.scratch = np.zeros((_S_ROWS, -(-p.n_q // _BLOCK) * _BLOCK))
         self.scratch[9] = 1.0
+        # bnd: the contacts' table CT (C transposed, _T_ROWS rows, padded to whole vectors
+        # with identity quaternions), then per block of poses its contacts' bounds (UB)
+        # and its region (REG, _R_COLS columns), then _adapt's state (see _g1_skip)
+        nb = self.scratch.shape[1] // _BLOCK
+        width = max(_R_COLS, -(-self.n_contacts // 8) * 8)
+        self.bnd = np.zeros((_T_ROWS + 2 * nb + 1, width))
+        self.bnd[_C_Q + 3] = 1.0
+        self.bnd[:_T_ROWS, : self.n_contacts] = self.C.T
+        self.bnd[_T_ROWS + nb : _T_ROWS + 2 * nb, _R_R2] = -1.0  # empty regions
         self.BT = np.ascontiguousarray(self.B.T)
         self.contacts = list(contacts)
         G = np.zeros((0, _G_COLS)) if guards is None else np.asarray(guards, dtype=float)
         if G.ndim != 2 or G.shape[1] != _G_COLS or not np.isfinite(G).all():
             raise PlannerError(f"guards must be finite (K, {_G_COLS}), got {G.shape}")
         self.G = np.ascontiguousarray(G)
-        self.args = (self.X, self.BT, self.z_init, self.C, self.prm, self.scratch, self.G)
+        self.args = (
+            self.X, self.BT, self.z_init, self.C, self.prm, self.scratch, self.bnd, self.G,
+        )  # fmt: skip
         self._terms_args = self.args[:-1]
 
     def with_guards(self, extra: Array) -> JitCost:
@@ -944,6 +1424,27 @@ class JitCost(PathCoordinates):
     def __call__(self, z: Array) -> float:
         """L(z) of (7)."""
         return float(jit_cost(self._z(z), *self.args))
+
+    def many(self, Z: Array) -> Array:
+        """L at each row of Z (M, 6 D), in one compiled call."""
+        Z = np.ascontiguousarray(Z, dtype=float)
+        if Z.ndim != 2 or Z.shape[1] != self.n_free:
+            raise PlannerError(f"Z must be (M, {self.n_free}), got {Z.shape}")
+        out: Array = jit_cost_many(Z, *self.args)
+        return out
+
+    @property
+    def skip_mode(self) -> str:
+        """Whether pairs that cannot raise the max (9) are skipped: "auto" (the default:
+        from _SKIP_MIN_CONTACTS contacts on, where it pays), "always" (from
+        _SKIP_MIN_CONTACTS on) or "never". The cost is the same in all three, bit for bit."""
+        return _SKIP_MODES[int(self.prm[_P_SKIP])]
+
+    @skip_mode.setter
+    def skip_mode(self, mode: str) -> None:
+        if mode not in _SKIP_MODES:
+            raise PlannerError(f"skip_mode must be one of {_SKIP_MODES}, got {mode!r}")
+        self.prm[_P_SKIP] = float(_SKIP_MODES.index(mode))
 
 
 def build_jit_cost(

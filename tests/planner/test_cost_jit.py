@@ -133,3 +133,190 @@ def test_compiled_cost_equals_kernel_for_rotation_vectors_beyond_the_fast_sine()
         a, b = kernel.terms(kernel.pack(X))[0], jit.terms(jit.pack(X))[0]
         assert np.isfinite(b) and a > 0.0
         assert b == pytest.approx(a, rel=1e-12)
+
+
+# --- skipping pairs that cannot raise the max (9) --------------------------------------
+
+
+def _path_and_params(preset_name: str, n: int = 5):
+    """A straight taught path of n control points along x at z = 0.3 (0 to 0.8 m)."""
+    X_init = np.zeros((n, 6))
+    X_init[:, 0] = np.linspace(0.0, 0.8, n)
+    X_init[:, 2] = 0.3
+    return X_init, preset(preset_name)
+
+
+def _contacts_near(rng: np.random.Generator, X_init: np.ndarray, count: int, spread: float):
+    """``count`` contacts at random points of the path, offset N(0, spread) m in position and
+    N(0, 0.3) rad in rotation, with random wrenches (every seventh without a moment, every
+    eleventh without a force)."""
+    out = []
+    for k in range(count):
+        s = rng.uniform(0.0, 0.8)
+        pose = np.r_[s, 0.0, 0.3, 0.0, 0.0, 0.0]
+        pose[:3] += rng.normal(0.0, spread, 3)
+        pose[3:] += rng.normal(0.0, 0.3, 3)
+        wrench = rng.normal(0.0, 10.0, 6)
+        if k % 7 == 3:
+            wrench[3:] = 0.0
+        if k % 11 == 5:
+            wrench[:3] = 0.0
+        out.append(Contact(pose, wrench))
+    return out
+
+
+def _walk(rng: np.random.Generator, X_init: np.ndarray, steps: int):
+    """Control points along a random walk from X_init (steps of 2 mm and 0.01 rad, some of
+    5 cm and 0.3 rad), the way an optimiser's evaluations follow each other."""
+    X = X_init.copy()
+    for j in range(steps):
+        big = j % 10 == 0
+        X[1:-1] += rng.normal(0.0, [0.05 if big else 0.002] * 3 + [0.3 if big else 0.01] * 3,
+                              X[1:-1].shape)  # fmt: skip
+        yield X.copy()
+
+
+@pytest.mark.parametrize("preset_name", PRESETS)
+def test_compiled_cost_with_100_contacts_mostly_far_equals_kernel(preset_name: str) -> None:
+    """100 contacts, 90 of them 1-3 m from the path (their pairs skipped) and 10 near it:
+    the compiled L equals the kernel's to 1e-12 along a walk of evaluations, and equals,
+    bit for bit, the compiled L that computes every pair."""
+    rng = np.random.default_rng(13)
+    X_init, params = _path_and_params(preset_name)
+    contacts = _contacts_near(rng, X_init, 10, 0.05)
+    for c in _contacts_near(rng, X_init, 90, 0.05):
+        away = rng.normal(0.0, 1.0, 3)
+        pose = c.pose.copy()
+        pose[:3] += away / np.linalg.norm(away) * rng.uniform(1.0, 3.0)
+        contacts.append(Contact(pose, c.wrench))
+    kernel = build_cost(X_init, contacts, params)
+    jit, every = build_jit_cost(X_init, contacts, params), build_jit_cost(X_init, contacts, params)
+    jit.skip_mode, every.skip_mode = "always", "never"
+    worst = 0.0
+    for X in _walk(rng, X_init, 200):
+        a, b, c = kernel(kernel.pack(X)), jit(jit.pack(X)), every(every.pack(X))
+        assert b == c
+        worst = max(worst, abs(a - b) / abs(a))
+    assert worst < 1e-12
+
+
+@pytest.mark.parametrize("preset_name", PRESETS)
+def test_compiled_cost_with_100_contacts_all_near_equals_kernel(preset_name: str) -> None:
+    """100 contacts all within a few centimetres of the path (few pairs can be skipped):
+    the compiled L equals the kernel's to 1e-12 and the compiled L of every pair bit for
+    bit, in every skipping mode."""
+    rng = np.random.default_rng(14)
+    X_init, params = _path_and_params(preset_name)
+    contacts = _contacts_near(rng, X_init, 100, 0.03)
+    kernel = build_cost(X_init, contacts, params)
+    costs = {m: build_jit_cost(X_init, contacts, params) for m in ("never", "auto", "always")}
+    for mode, cost in costs.items():
+        cost.skip_mode = mode
+    worst = 0.0
+    for X in _walk(rng, X_init, 150):
+        a = kernel(kernel.pack(X))
+        b = {m: cost(cost.pack(X)) for m, cost in costs.items()}
+        assert b["always"] == b["never"] == b["auto"]
+        worst = max(worst, abs(a - b["always"]) / abs(a))
+    assert worst < 1e-12
+
+
+def test_skipping_pairs_keeps_the_cost_bit_for_bit() -> None:
+    """Over random problems of 8-60 contacts (moment-free and force-free ones, a via point
+    on a contact's pose, one 2 m across, rotation vectors past the fast sine's range, a NaN
+    and an inf among the points), skipping pairs never changes L or G1 in the last bit,
+    whether the evaluations walk or jump."""
+    rng = np.random.default_rng(15)
+    for trial in range(24):
+        X_init, params = _path_and_params(PRESETS[trial % 3], int(rng.integers(3, 9)))
+        contacts = _contacts_near(rng, X_init, int(rng.integers(8, 61)), 0.1)
+        jit, every = (build_jit_cost(X_init, contacts, params) for _ in range(2))
+        jit.skip_mode, every.skip_mode = "always", "never"
+        points = list(_walk(rng, X_init, 30))
+        points[3] = points[3].copy()
+        points[3][1] = contacts[0].pose
+        points[5] = points[5].copy()
+        points[5][1, 1] += 2.0
+        points[7] = points[7].copy()
+        points[7][1, 3:] = [1e17, -1.0, 0.3]
+        points[9] = points[9].copy()
+        points[9][1, 0] = np.nan
+        points[11] = points[11].copy()
+        points[11][-2, 4] = np.inf
+        for X in points + points[::-3]:
+            z = jit.pack(X)
+            a, b = jit(z), every(z)
+            assert a == b or (np.isnan(a) and np.isnan(b))
+            ga, gb = jit.terms(z)[0], every.terms(z)[0]
+            assert ga == gb or (np.isnan(ga) and np.isnan(gb))
+
+
+def test_contact_bounds_hold_inside_their_region() -> None:
+    """The bound of each contact over a block's region (cost_jit._refresh) is at least the
+    g1 the pair loops compute at every pose inside the region: random blocks of 8 poses
+    (spread from 0.1 mm to 10 cm, 10 urad to 1 rad), random contacts near and far, random
+    parameters, then poses moved within the region."""
+    from scipy.spatial.transform import Rotation
+
+    from planner import cost_jit as cj
+
+    rng = np.random.default_rng(16)
+    checked = 0
+    for trial in range(150):
+        params = preset(PRESETS[trial % 3])
+        if trial % 4 == 0:
+            params = params.replace(
+                a_v=rng.uniform(1, 20), b_v=rng.uniform(0, 1), a_psi=rng.uniform(1, 40),
+                b_psi=rng.uniform(0, 0.5), a_p=rng.uniform(1, 30), b_p=rng.uniform(0, 0.3),
+                sigma_p=rng.uniform(0.01, 0.5), beta_p=rng.uniform(0, 0.2),
+                gamma_p=rng.uniform(0.01, 0.3), w1_o=rng.uniform(0.1, 3), w1_p=rng.uniform(0.1, 3),
+            )  # fmt: skip
+        centre, rot = rng.normal(0, 0.3, 3), rng.normal(0, 0.5, 3)
+        contacts = []
+        for k in range(12):
+            near = rng.random() < 0.6
+            pose = np.r_[centre + rng.normal(0, 0.05 if near else 0.4, 3),
+                         rot + rng.normal(0, 0.05 if near else 1.0, 3)]  # fmt: skip
+            if k == 4:
+                pose[3:] = rot  # psi ~ 0 over the block
+            wrench = rng.normal(0, 10, 6)
+            wrench[3:] *= 1e-4 if k == 5 else 1.0
+            wrench[3:] *= 0.0 if k % 6 == 1 else 1.0
+            wrench[:3] *= 0.0 if k % 6 == 2 else 1.0
+            contacts.append(Contact(pose, wrench))
+        X_init, _ = _path_and_params("part_extraction", 3)
+        jit = build_jit_cost(X_init, contacts, params)
+        orient = jit.prm[cj._P_ORIENT] != 0.0
+        P = jit.scratch
+        nb = P.shape[1] // cj._BLOCK
+        CT, UB = jit.bnd[: cj._T_ROWS], jit.bnd[cj._T_ROWS : cj._T_ROWS + nb]
+        REG = jit.bnd[cj._T_ROWS + nb : cj._T_ROWS + 2 * nb]
+        pos = centre + rng.normal(0, 0.05, 3) + rng.normal(0, 10 ** rng.uniform(-4, -1), (8, 3))
+        rv = rot + rng.normal(0, 10 ** rng.uniform(-5, 0), (8, 3))
+        for sub in range(4):
+            moved = Rotation.from_rotvec(rng.normal(0, 0.5 * cj._REG_DR, (8, 3)))
+            P[:6] = 0.0
+            P[0:3, :8] = (pos + (rng.uniform(-0.5, 0.5, (8, 3)) * cj._REG_DP if sub else 0)).T
+            P[3:6, :8] = (moved * Rotation.from_rotvec(rv)).as_rotvec().T if sub else rv.T
+            cj._fill_pose_rows(P.shape[1], P, orient)
+            if sub == 0:
+                cj._refresh(P, 0, 8, 0, REG, UB, CT, jit.prm, orient, jit.n_contacts)
+            if not cj._inside(P, 0, 8, REG[0]):
+                continue
+            for c in range(jit.n_contacts):
+                P[10] = 0.0
+                cj._pair(P, jit.C, c, jit.prm, 0, P.shape[1], orient)
+                assert P[10, :8].max() <= UB[0, c]
+                checked += 1
+    assert checked > 3000
+
+
+def test_skip_mode_is_validated() -> None:
+    """skip_mode takes "never", "auto" (the default) or "always"."""
+    X_init, params = _path_and_params("part_extraction")
+    jit = build_jit_cost(X_init, _contacts_near(np.random.default_rng(0), X_init, 9, 0.1), params)
+    assert jit.skip_mode == "auto"
+    jit.skip_mode = "never"
+    assert jit.skip_mode == "never"
+    with pytest.raises(PlannerError):
+        jit.skip_mode = "sometimes"
