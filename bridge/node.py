@@ -34,18 +34,24 @@ from bridge.checks import check_reply
 from bridge.envelope import DEFAULT_ENVELOPE, Envelope
 from bridge.executor import Executor
 from protocol import keys
-from protocol.codec import decode, encode
-from protocol.errors import ProtocolError
+from protocol.codec import encode
 from protocol.liveliness import SILENCE_TIMEOUT_S, PeerWatcher, Presence
 from protocol.messages import (
     Command,
     CommandReply,
-    ExecutorInfo,
     Message,
     Result,
     Trajectory,
 )
-from protocol.node import Event, Inbox, Outbox, Sequencer, reliable_publisher, stream_publisher
+from protocol.node import (
+    Event,
+    Inbox,
+    Outbox,
+    Sequencer,
+    describe_executors,
+    reliable_publisher,
+    stream_publisher,
+)
 
 log = logging.getLogger(__name__)
 
@@ -64,36 +70,6 @@ that are still on their way)."""
 
 class CellTakenError(RuntimeError):
     """Another executor already serves this cell; the message names the cell and it."""
-
-
-def describe_executors(session: zenoh.Session, cell: str, timeout_s: float = 1.0) -> list[str]:
-    """One line per executor answering ``executor/info`` on ``cell`` (every queryable asked,
-    replies not merged): robot, sender, scene and Zenoh id."""
-    replies = session.get(
-        keys.info(cell),
-        timeout=timeout_s,
-        target=zenoh.QueryTarget.ALL,
-        consolidation=zenoh.ConsolidationMode.NONE,
-    )
-    out = []
-    for rep in replies:
-        zid = _replier(rep)
-        if rep.ok is None:
-            out.append(f"an executor that answered info with an error (zenoh id {zid})")
-            continue
-        try:
-            info = decode(rep.ok.payload.to_bytes(), ExecutorInfo)
-        except ProtocolError as exc:
-            out.append(f"an executor with a malformed info reply ({exc}; zenoh id {zid})")
-            continue
-        scene = f", scene {info.scene}" if info.scene else ""
-        out.append(f"robot {info.robot} (sender {info.sender!r}{scene}, zenoh id {zid})")
-    return out
-
-
-def _replier(reply: zenoh.Reply) -> str:
-    rid = reply.replier_id
-    return str(rid.zid) if rid is not None else "unknown"
 
 
 def other_executor(session: zenoh.Session, cell: str, wait_s: float = CELL_CHECK_S) -> str | None:

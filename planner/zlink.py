@@ -30,7 +30,7 @@ from protocol.codec import decode
 from protocol.errors import ProtocolError
 from protocol.liveliness import PeerWatcher
 from protocol.messages import CheckReply, Command, CommandReply, ExecutorInfo, Result, Trajectory
-from protocol.node import Outbox, Sequencer, query_one, reliable_publisher
+from protocol.node import Outbox, Sequencer, describe_executors, query_one, reliable_publisher
 
 log = logging.getLogger(__name__)
 
@@ -46,29 +46,9 @@ as soon as every executor on the cell has answered: about a millisecond on loopb
 def executor_census(
     session: zenoh.Session, cell: str, timeout_s: float = CENSUS_TIMEOUT_S
 ) -> list[str]:
-    """One line per executor that answers ``executor/info`` on ``cell``: every queryable is
-    asked and the replies are not merged, so two executors give two lines (robot, sender,
-    scene and the replier's Zenoh id)."""
-    replies = session.get(
-        keys.info(cell),
-        timeout=timeout_s,
-        target=zenoh.QueryTarget.ALL,
-        consolidation=zenoh.ConsolidationMode.NONE,
-    )
-    seen = []
-    for rep in replies:
-        zid = str(rep.replier_id.zid) if rep.replier_id is not None else "unknown"
-        if rep.ok is None:
-            seen.append(f"an executor answering info with an error (zenoh id {zid})")
-            continue
-        try:
-            info = decode(rep.ok.payload.to_bytes(), ExecutorInfo)
-        except ProtocolError as exc:
-            seen.append(f"an executor with a malformed info reply ({exc}; zenoh id {zid})")
-            continue
-        scene = f", scene {info.scene}" if info.scene else ""
-        seen.append(f"robot {info.robot} (sender {info.sender!r}{scene}, zenoh id {zid})")
-    return seen
+    """One line per executor answering ``executor/info`` on ``cell``
+    (:func:`protocol.node.describe_executors`): more than one means the planner must not send."""
+    return describe_executors(session, cell, timeout_s)
 
 
 class ZenohExecutorLink:

@@ -17,9 +17,10 @@ from typing import Any
 
 import zenoh
 
+from protocol import keys
 from protocol.codec import decode, encode
 from protocol.errors import ProtocolError
-from protocol.messages import Message
+from protocol.messages import ExecutorInfo, Message
 
 log = logging.getLogger(__name__)
 
@@ -252,3 +253,30 @@ def query_one(
     if errors:
         raise TimeoutError(f"no valid reply on {key} within {timeout_s} s: {errors[0]}")
     raise TimeoutError(f"no reply on {key} within {timeout_s} s")
+
+
+def describe_executors(session: zenoh.Session, cell: str, timeout_s: float = 1.0) -> list[str]:
+    """One line per executor answering ``executor/info`` on ``cell``: every queryable is asked
+    and the replies are not merged, so two executors give two lines (robot, sender, scene and
+    the replier's Zenoh id). Used by an executor before it serves a cell, by the planner
+    before it sends, and by the conformance check."""
+    replies = session.get(
+        keys.info(cell),
+        timeout=timeout_s,
+        target=zenoh.QueryTarget.ALL,
+        consolidation=zenoh.ConsolidationMode.NONE,
+    )
+    out = []
+    for rep in replies:
+        zid = str(rep.replier_id.zid) if rep.replier_id is not None else "unknown"
+        if rep.ok is None:
+            out.append(f"an executor that answered info with an error (zenoh id {zid})")
+            continue
+        try:
+            info = decode(rep.ok.payload.to_bytes(), ExecutorInfo)
+        except ProtocolError as exc:
+            out.append(f"an executor with a malformed info reply ({exc}; zenoh id {zid})")
+            continue
+        scene = f", scene {info.scene}" if info.scene else ""
+        out.append(f"robot {info.robot} (sender {info.sender!r}{scene}, zenoh id {zid})")
+    return out
