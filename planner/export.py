@@ -98,6 +98,16 @@ def _task_limits(run: RunRow) -> tuple[list[float], float, float] | str:
     )
 
 
+def load_stored_path(store_file: Path | str | None, run_id: str, attempt: int | None) -> RunPath:
+    """:func:`load_path` from the run store file ``store_file`` (None: the default store);
+    ExportError when the file does not exist."""
+    store_path = Path(store_file or default_store_path())
+    if not store_path.exists():
+        raise ExportError(f"no run store at {store_path}")
+    with RunStore(store_path) as store:
+        return load_path(store, run_id, attempt)
+
+
 def load_path(store: RunStore, run_id: str, attempt: int | None = None) -> RunPath:
     """The final path of run ``run_id`` (a unique prefix is accepted), or attempt ``attempt``'s.
 
@@ -320,15 +330,11 @@ def _fail(message: str) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Write the export; one-line error and exit 2 when there is nothing to export."""
-    store_path = Path(args.store or default_store_path())
-    if not store_path.exists():
-        return _fail(f"no run store at {store_path}")
-    with RunStore(store_path) as store:
-        try:
-            path = load_path(store, args.run_id, args.attempt)
-            text = render(export_document(path, args.what), args.format)
-        except ExportError as exc:
-            return _fail(str(exc))
+    try:
+        path = load_stored_path(args.store, args.run_id, args.attempt)
+        text = render(export_document(path, args.what), args.format)
+    except ExportError as exc:
+        return _fail(str(exc))
     if args.out is None:
         sys.stdout.write(text)
     else:

@@ -29,9 +29,9 @@ import uuid
 from pathlib import Path
 from typing import Any
 
-from planner.export import ExportError, RunPath, load_path
+from planner.export import ExportError, RunPath, load_stored_path
 from planner.remote import ExecutorRefusedError, RemoteFollower, RunStoppedError, SceneSetup
-from planner.store import RunStore, default_store_path
+from planner.store import RunStore
 from planner.zlink import ZenohExecutorLink
 from protocol.liveliness import Presence
 from protocol.session import (
@@ -72,14 +72,10 @@ def _fail(message: str) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Replay the path and report; exit 0 reached, 1 contact, 2 error."""
-    store_path = Path(args.store or default_store_path())
-    if not store_path.exists():
-        return _fail(f"no run store at {store_path}")
-    with RunStore(store_path) as store:
-        try:
-            path = load_path(store, args.run_id, args.attempt)
-        except ExportError as exc:
-            return _fail(str(exc))
+    try:
+        path = load_stored_path(args.store, args.run_id, args.attempt)
+    except ExportError as exc:
+        return _fail(str(exc))
     if path.tcp_speed_m_s is None:
         return _fail(f"run {path.run.run_id}: its task {path.run.task!r} does not load here")
     stop = install_stop_handlers()
