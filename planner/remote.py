@@ -299,11 +299,15 @@ class RemoteFollower:
         self._attempt = attempt
         self._say("attempt_started", f"attempt {attempt}")
         stored = self.store.get_result(tid)
-        traj = self.build_trajectory(X, attempt)
         if stored is not None:
             self._say("info", f"attempt {attempt}: result replayed from the run store")
             replayed = Result.model_validate(stored)
+            if replayed.outcome != "rejected":
+                return result_to_report(replayed)
+            # Only a refusal needs the trajectory again: the dry run names its failing pose.
+            traj = self.build_trajectory(X, attempt)
             return result_to_report(replayed, self._refusal_of(traj, replayed))
+        traj = self.build_trajectory(X, attempt)
         if self._resuming:
             self._resuming = False
             # A resumed run whose attempt was sent but never answered: the executor faulted it

@@ -38,9 +38,12 @@ MAX_RESULTS = 64
 """Results kept at most (one run waits on one at a time; the rest is recent history)."""
 MAX_EXPECTED = 256
 """Trajectory ids sent whose result is still accepted (a run has at most a few dozen)."""
-CENSUS_TIMEOUT_S = 1.0
+CENSUS_TIMEOUT_S = 0.25
 """Longest wait for the executors' info replies before a trajectory is sent, s (the query ends
-as soon as every executor on the cell has answered: about a millisecond on loopback)."""
+as soon as every executor on the cell has answered: about a millisecond on loopback). Short,
+because a frozen executor never answers and the wait delays noticing its silence; an executor
+slower than this to answer is not counted for that send (each executor also refuses a cell
+that already has one when it starts)."""
 
 
 def executor_census(
