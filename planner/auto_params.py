@@ -8,12 +8,15 @@ from one length, the held object's size L (its bounding radius about the TCP, m)
 
     sigma_p = clip(0.35 L, 0.03, 0.15)     gamma_p = beta_p = clip(0.5 L, 0.05, 0.10)
     b_p     = clip(0.4 L, 0.04, 0.10)      d_r     = clip(L, 0.05, 0.30)
+    min_lever_m = 0.25 L
 
 so a contact's cost is about as wide as the object that touched (a wide cost on a small part
 sends the path far away; the paper's part box used 0.5 m), the path clears a contact by about
 half the object, and a contact concerns the control points within one object length. The
 weights are Table 1(c)'s (part extraction: orientation on, moderate shape terms) with the
 orientation weight of W at Table 1(b)'s 0.5, between the two tasks that turn the object.
+A contact whose force passes within L / 4 of the TCP gives no orientation term
+(``min_lever_m``, docs/method.md section 11): turning about it cannot free the object.
 
 L comes from the task's ``held_object`` when it is given; a hardware cell may give none,
 and then L is estimated from the contacts themselves: the median lever arm |n| / |f| of the
@@ -63,6 +66,11 @@ def size_from_contacts(contacts: Sequence[Contact]) -> float | None:
     return float(np.median(arms)) if arms else None
 
 
+MIN_LEVER_FRACTION = 0.25
+"""A moment whose lever arm is below this fraction of L gives no orientation term
+(MethodParams.min_lever_m, docs/method.md section 11)."""
+
+
 def auto_params(size_m: float | None, **overrides: Any) -> MethodParams:
     """The ``auto`` parameters for a held object of bounding radius ``size_m`` (m; None:
     DEFAULT_SIZE_M), with field overrides applied (module docstring)."""
@@ -85,5 +93,6 @@ def auto_params(size_m: float | None, **overrides: Any) -> MethodParams:
         w_o=0.5,
         d_r=float(np.clip(L, 0.05, 0.30)),
         d_g=0.01,
+        min_lever_m=MIN_LEVER_FRACTION * L,
     )
     return base.replace(**overrides) if overrides else base

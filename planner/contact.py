@@ -94,6 +94,25 @@ class Contact:
     __hash__ = None  # type: ignore[assignment]
 
 
+def without_short_levers(contacts: Sequence[Contact], min_lever_m: float) -> list[Contact]:
+    """The contacts as the cost sees them when moments of short lever arm are left out: a
+    contact whose moment's lever arm |n^c| / |f^c| (m) is below ``min_lever_m`` keeps its
+    force and loses its moment (so it gives no orientation term, docs/method.md section 11).
+    The force then passes within ``min_lever_m`` of the TCP: a turn by psi moves the touching
+    point by only about lever * psi while it sweeps the far end of the object by its size
+    times psi, so turning cannot free it and is likely to strike something new. Contacts
+    without a force keep their moment; ``min_lever_m <= 0`` returns them all unchanged."""
+    if min_lever_m <= 0:
+        return list(contacts)
+    out = []
+    for c in contacts:
+        f = float(np.linalg.norm(c.force))
+        if f > 1e-9 and float(np.linalg.norm(c.moment)) < min_lever_m * f:
+            c = Contact(c.pose, np.concatenate([c.force, np.zeros(3)]), c.joint_positions)
+        out.append(c)
+    return out
+
+
 def contacts_to_json(contacts: Sequence[Contact]) -> list[dict[str, Any]]:
     """A contact history as a JSON-ready list."""
     return [c.to_dict() for c in contacts]

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from planner.baseline import IK, build_baseline_cost
-from planner.contact import Contact
+from planner.contact import Contact, without_short_levers
 from planner.cost_jit import JitCost, build_jit_cost
 from planner.cost_kernel import CostFunction, build_cost
 from planner.errors import PlannerError
@@ -131,6 +131,7 @@ def correct(
     if X.shape != X_init.shape or X.ndim != 2 or X.shape[1] != 6:
         raise PlannerError(f"X and X_init must both be (N, 6), got {X.shape}, {X_init.shape}")
     inserted, index, e_max = False, None, 0.0
+    contacts = without_short_levers(contacts, params.min_lever_m)
     if X.shape[0] == 2:
         X = np.vstack([X[0], 0.5 * (X[0] + X[1]), X[1]])
         X_init = np.vstack([X_init[0], 0.5 * (X_init[0] + X_init[1]), X_init[1]])

@@ -63,6 +63,9 @@ class MethodParams:
     # Baseline (5.2): width of the joint-space Gaussian (29).
     sigma_hat: float = 0.1
     insertion: bool = True
+    # Ours (docs/method.md section 11): a contact whose moment's lever arm |n| / |f| is below
+    # this (m) gives no orientation term. 0 keeps every moment, as the paper does.
+    min_lever_m: float = 0.0
 
     def __post_init__(self) -> None:
         alpha = tuple(float(a) for a in self.alpha)
@@ -80,7 +83,7 @@ class MethodParams:
         for name in positive:
             if not getattr(self, name) > 0:
                 raise PlannerError(f"{name} must be > 0, got {getattr(self, name)}")
-        for name in ["beta_p", "b_p", "w1_p", "w1_o", "w_p", "w_o", "b_psi", "b_v"]:
+        for name in ["beta_p", "b_p", "w1_p", "w1_o", "w_p", "w_o", "b_psi", "b_v", "min_lever_m"]:
             if getattr(self, name) < 0:
                 raise PlannerError(f"{name} must be >= 0, got {getattr(self, name)}")
         if not 0.0 <= self.e_th <= 1.0:
