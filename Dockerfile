@@ -8,6 +8,9 @@ RUN apt-get update \
 RUN pip install --no-cache-dir "uv>=0.5"
 
 WORKDIR /app
+# The workspace members the services run (each folder: pyproject.toml + src/touchpath/<pkg>/).
+# Not bench/: the root project `touchpath` depends on every member but touchpath-bench, and
+# syncing the root alone (no --all-packages) installs exactly those.
 COPY pyproject.toml uv.lock README.md ./
 COPY protocol ./protocol
 COPY bridge ./bridge
@@ -18,11 +21,12 @@ COPY touchpath ./touchpath
 RUN UV_PYTHON_DOWNLOADS=never uv sync --frozen --all-extras --no-dev
 
 # NUMBA_CACHE_DIR: numba's machine code lives in the image, written by the warm-up below, so a
-# planner container loads the compiled optimiser instead of compiling it (planner/warmup.py).
+# planner container loads the compiled optimiser instead of compiling it
+# (planner/src/touchpath/planner/warmup.py).
 ENV PATH=/app/.venv/bin:$PATH \
     MUJOCO_GL=egl \
     NUMBA_CACHE_DIR=/app/.numba-cache \
     TOUCHPATH_STORE=/data/touchpath.sqlite3
-RUN python -m planner.warmup
+RUN python -m touchpath.planner.warmup
 VOLUME ["/data"]
 ENTRYPOINT ["touchpath"]

@@ -18,14 +18,18 @@ export MUJOCO_GL ?= egl
 help:
 	@echo "make setup   create .venv with uv (installs uv when missing)"
 	@echo "make test    set up, then run the whole test suite"
-	@echo "make lint    ruff check, ruff format --check, mypy"
+	@echo "make lint    ruff check, ruff format --check, mypy, import contracts (lint-imports)"
 	@echo "make up      start the simulator server and the planner service (SCENE=, CELL=, SECURE=DIR)"
 	@echo "make demo    start both services, correct the three paper tasks, write runs/"
 
-# The stamp makes a repeated `make setup` a no-op unless the lock or the project changed.
-$(VENV)/.stamp: pyproject.toml uv.lock
+# The workspace members (each a folder with its own pyproject.toml; see pyproject.toml).
+MEMBERS := protocol bridge scenes planner simulator touchpath bench
+
+# The stamp makes a repeated `make setup` a no-op unless the lock or a project changed.
+# --all-packages: every workspace member (the root alone leaves out touchpath-bench).
+$(VENV)/.stamp: pyproject.toml uv.lock $(MEMBERS:%=%/pyproject.toml)
 	@$(UV) --version >/dev/null 2>&1 || $(PYTHON) -m pip install --user --quiet "uv>=0.5"
-	$(UV) sync --frozen --all-extras
+	$(UV) sync --frozen --all-packages --all-extras
 	@touch $@
 
 setup: $(VENV)/.stamp
@@ -44,6 +48,7 @@ lint: setup
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
 	$(BIN)/mypy
+	$(BIN)/lint-imports
 
 # Both services of one cell in the foreground; Ctrl-C stops both. Plain loopback TCP for
 # development; SECURE=DIR (a `touchpath certs --out DIR` folder) for mutual TLS and access control.

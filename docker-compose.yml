@@ -7,13 +7,14 @@
 # cell's CA, and holds the access-control rules (default deny; access control sees the first
 # hop, and every message enters through the router): only the planner may send trajectories
 # and commands, only the executor results and state, only the operator jobs, a monitor only
-# subscribes (protocol/secure.py). Make the certificates first, in ./certs (or TOUCHPATH_CERTS):
+# subscribes (protocol/src/touchpath/protocol/secure.py). Make the certificates first, in ./certs
+# (or TOUCHPATH_CERTS):
 #   touchpath certs --out certs --cell cell1
 # and from the host use the operator's certificate:
 #   touchpath run part_extraction --secure certs --connect tls/127.0.0.1:7447
 # The router's rules name the cell: for another CELL regenerate deploy/zenoh/secure/ with
-# `python -m protocol.secure deploy/zenoh/secure CELL`. (deploy/zenoh/router.json5 and
-# client.json5 are the plain TCP configs, for a trusted development network only.)
+# `python -m touchpath.protocol.secure deploy/zenoh/secure CELL`. (deploy/zenoh/router.json5
+# and client.json5 are the plain TCP configs, for a trusted development network only.)
 #
 # Accepted by Compose v2 (`docker compose`) and by Debian's docker-compose 1.29, which knows
 # no top-level `name:`; give the project name on the command line instead:

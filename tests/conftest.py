@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from protocol.session import free_loopback_port
+from touchpath.protocol.session import free_loopback_port
 
 REPO = Path(__file__).resolve().parents[1]
 

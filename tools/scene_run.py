@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from planner.job import JobContext, run_job
-from planner.local_link import LocalLink
-from planner.store import RunStore
-from protocol.messages import JobRequest
-from simulator.executor import MujocoExecutor
+from touchpath.planner.job import JobContext, run_job
+from touchpath.planner.local_link import LocalLink
+from touchpath.planner.store import RunStore
+from touchpath.protocol.messages import JobRequest
+from touchpath.simulator.executor import MujocoExecutor
 
 
 def main() -> None:

@@ -10,10 +10,10 @@ from pathlib import Path
 
 import pytest
 
-from bridge.client import ExecutorClient
-from bridge.executor import Executor
-from bridge.node import ExecutorNode
-from protocol.session import make_config, open_session
+from touchpath.bridge.client import ExecutorClient
+from touchpath.bridge.executor import Executor
+from touchpath.bridge.node import ExecutorNode
+from touchpath.protocol.session import make_config, open_session
 
 REPO = Path(__file__).resolve().parents[2]
 CELL = "test"

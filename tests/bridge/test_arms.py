@@ -10,16 +10,16 @@ import sys
 import numpy as np
 import pytest
 
-from bridge.client import ExecutorClient
-from protocol.session import make_config, open_session
-from scenes.task import list_scenes
-from simulator.arm import ARMS, PAPER_ARM, UR5E_ARM, dh_fk
-from simulator.executor import MujocoExecutor
-from simulator.ik import IKSolver
-from simulator.model import build_model
-from simulator.pose import absolute_rotations, quat_xyzw_to_matrix, rotation_error
-from simulator.scene_dynamics import spline_poses
-from simulator.server import ARM_NAMES
+from touchpath.bridge.client import ExecutorClient
+from touchpath.protocol.session import make_config, open_session
+from touchpath.scenes.task import list_scenes
+from touchpath.simulator.arm import ARMS, PAPER_ARM, UR5E_ARM, dh_fk
+from touchpath.simulator.executor import MujocoExecutor
+from touchpath.simulator.ik import IKSolver
+from touchpath.simulator.model import build_model
+from touchpath.simulator.pose import absolute_rotations, quat_xyzw_to_matrix, rotation_error
+from touchpath.simulator.scene_dynamics import spline_poses
+from touchpath.simulator.server import ARM_NAMES
 
 
 def test_the_ur5e_table_is_the_published_one_and_the_model_follows_it() -> None:

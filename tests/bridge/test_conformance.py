@@ -13,15 +13,22 @@ from typing import Any
 import numpy as np
 import pytest
 
-from bridge.conformance import run_checks
-from bridge.envelope import Envelope
-from bridge.mock import KinematicMockExecutor
-from bridge.node import ExecutorNode
-from protocol.messages import CheckReply, Result, Trajectory
-from protocol.session import make_config, open_session
+from touchpath.bridge.conformance import run_checks
+from touchpath.bridge.envelope import Envelope
+from touchpath.bridge.mock import KinematicMockExecutor
+from touchpath.bridge.node import ExecutorNode
+from touchpath.protocol.messages import CheckReply, Result, Trajectory
+from touchpath.protocol.session import make_config, open_session
 
 CELL = "conf"
-EXAMPLE = Path(__file__).resolve().parents[2] / "bridge" / "example_bridge.py"
+EXAMPLE = (
+    Path(__file__).resolve().parents[2]
+    / "bridge"
+    / "src"
+    / "touchpath"
+    / "bridge"
+    / "example_bridge.py"
+)
 DOC_EXECUTOR = Path(__file__).resolve().parents[2] / "tests" / "support" / "doc_executor.py"
 
 
@@ -30,7 +37,7 @@ def test_conformance_passes_against_mock_server_subprocess(
     port: int, spawn: Callable[..., subprocess.Popen[str]]
 ) -> None:
     """Every conformance check passes against `python -m bridge.mock_server`."""
-    server = spawn("-m", "bridge.mock_server", "--cell", CELL, "--port", str(port))
+    server = spawn("-m", "touchpath.bridge.mock_server", "--cell", CELL, "--port", str(port))
     with open_session(make_config(port=port)) as session:
         checks = run_checks(session, CELL, timeout_s=15.0)
     failed = [c for c in checks if not c.passed]
@@ -150,7 +157,7 @@ def test_the_example_bridge_passes_touchpath_conformance(
     """docs/bridge.md's example (bridge/example_bridge.py, a vendor-controlled arm in real
     time) passes every rule, the fault rule included; at most about 150 lines."""
     assert len(EXAMPLE.read_text().splitlines()) <= 160
-    spawn("-m", "bridge.example_bridge", "--cell", CELL, "--port", str(port))
+    spawn("-m", "touchpath.bridge.example_bridge", "--cell", CELL, "--port", str(port))
     conf = spawn("-m", "touchpath.cli", "conformance", "--cell", CELL, "--port", str(port))
     out, err = conf.communicate(timeout=120)
     print(out)
@@ -163,10 +170,10 @@ def test_the_example_bridge_reports_a_contact_in_the_protocols_convention(port: 
     """The fake vendor's F/T sensor gives what the tool exerts, in the tool frame; the bridge
     turns it into the force on the object in base (out of the block: -x) and the moment
     (p - p_tcp) x f about the TCP (probe tip 5 cm below it: about +y); it retraced home."""
-    from bridge.client import ExecutorClient
-    from bridge.example_bridge import ExampleBridge
-    from bridge.fake_vendor import FakeVendorArm
-    from protocol.examples import straight_trajectory
+    from touchpath.bridge.client import ExecutorClient
+    from touchpath.bridge.example_bridge import ExampleBridge
+    from touchpath.bridge.fake_vendor import FakeVendorArm
+    from touchpath.protocol.examples import straight_trajectory
 
     arm = FakeVendorArm(boxes=[((0.55, -0.5, 0.0), (0.7, 0.5, 0.4))])
     with (

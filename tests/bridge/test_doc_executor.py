@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from protocol.liveliness import PeerWatcher
-from protocol.session import make_config, open_session
 from tests.support.doc_cell import blade_points, box_points, doc_cell, write_task
+from touchpath.protocol.liveliness import PeerWatcher
+from touchpath.protocol.session import make_config, open_session
 
 TOOL_DOWN = (1.0, 0.0, 0.0, 0.0)
 """R_ref of an arm whose tool points down (180 degrees about x), as on a real cell."""
@@ -77,10 +77,10 @@ def test_the_planner_prefers_turning_about_the_contact_moment_in_base() -> None:
     point out of the obstacle, along +f."""
     from scipy.spatial.transform import Rotation
 
-    from planner.auto_params import auto_params
-    from planner.contact import Contact
-    from planner.cost_jit import build_jit_cost
-    from planner.cost_kernel import build_cost
+    from touchpath.method.auto_params import auto_params
+    from touchpath.method.contact import Contact
+    from touchpath.method.cost_jit import build_jit_cost
+    from touchpath.method.cost_kernel import build_cost
 
     r_c = np.array([math.pi / 2, 0.0, 0.0])
     lever, f = np.array([0.0, -0.18, 0.0]), np.array([-10.0, 0.0, 0.0])  # -y end on a wall
@@ -113,11 +113,11 @@ def _loop(
 ) -> tuple[bool, int]:
     """The correction loop in-process against the doc executor's analytic cell (its wrench
     code, the planner's own sampling): reached, attempts."""
-    from planner.auto_params import auto_params, size_from_contacts
-    from planner.contact import Contact
-    from planner.loop import FollowOutcome, run_correction_loop
-    from planner.spline import sample_for_execution
     from tests.support.doc_executor import Cell, quat_matrix
+    from touchpath.method.auto_params import auto_params, size_from_contacts
+    from touchpath.method.contact import Contact
+    from touchpath.method.loop import FollowOutcome, run_correction_loop
+    from touchpath.method.spline import sample_for_execution
 
     cell = Cell(scene, sign, frame)
     R_ref = quat_matrix(list(TOOL_DOWN))

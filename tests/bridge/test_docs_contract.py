@@ -8,9 +8,9 @@ import json
 import re
 from pathlib import Path
 
-from protocol import MESSAGE_TYPES, from_map
-from protocol.messages import Contact, ExecutorInfo
-from scenes.task import TaskSpec, load_task
+from touchpath.protocol import MESSAGE_TYPES, from_map
+from touchpath.protocol.messages import Contact, ExecutorInfo
+from touchpath.scenes.task import TaskSpec, load_task
 
 DOCS = Path(__file__).resolve().parents[2] / "docs"
 PROTOCOL = (DOCS / "protocol.md").read_text()
@@ -74,7 +74,7 @@ def test_the_task_file_example_loads_and_the_tables_name_every_field(tmp_path: P
     task = load_task(path)
     assert task.params == "auto" and task.held_object == [] and task.scene_xml is None
     assert _table_fields(section) == set(TaskSpec.model_fields)
-    from planner.params import preset_names
+    from touchpath.method.params import preset_names
 
     listed = set(
         re.findall(r"`(auto|[a-z]+_[a-z_]+)`", section.split("| `params`")[1].split("\n")[0])
@@ -84,9 +84,9 @@ def test_the_task_file_example_loads_and_the_tables_name_every_field(tmp_path: P
 
 def test_section_10_points_to_touchpath_conformance_and_the_bridge_tutorial() -> None:
     """The command section 10 names exists in the base install and docs/bridge.md exists."""
-    from touchpath.cli import COMMANDS
+    from touchpath.cli.main import COMMANDS
 
     assert "touchpath conformance --cell" in _section(PROTOCOL, "## 10.")
-    assert COMMANDS["conformance"].module == "bridge.conformance"
+    assert COMMANDS["conformance"].module == "touchpath.bridge.conformance"
     assert COMMANDS["conformance"].extra == ""
     assert (DOCS / "bridge.md").is_file()

@@ -10,12 +10,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bridge.client import ExecutorClient
-from bridge.envelope import Envelope, EnvelopeError, add_envelope_arguments
-from bridge.mock import Box, KinematicMockExecutor
-from bridge.node import ExecutorNode
-from protocol.examples import straight_trajectory
-from protocol.messages import Trajectory
+from touchpath.bridge.client import ExecutorClient
+from touchpath.bridge.envelope import Envelope, EnvelopeError, add_envelope_arguments
+from touchpath.bridge.mock import Box, KinematicMockExecutor
+from touchpath.bridge.node import ExecutorNode
+from touchpath.protocol.examples import straight_trajectory
+from touchpath.protocol.messages import Trajectory
 
 WALL = Box(lower=(0.45, -0.5, 0.0), upper=(0.6, 0.5, 1.0))
 

@@ -6,8 +6,8 @@ import threading
 
 import numpy as np
 
-from bridge.mock import Box, KinematicMockExecutor, wrench_from_boxes
-from protocol.examples import straight_trajectory
+from touchpath.bridge.mock import Box, KinematicMockExecutor, wrench_from_boxes
+from touchpath.protocol.examples import straight_trajectory
 
 WALL = Box(lower=(0.45, -0.5, 0.0), upper=(0.6, 0.5, 1.0))  # a wall across +x at x = 0.45
 

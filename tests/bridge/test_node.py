@@ -7,9 +7,9 @@ from collections.abc import Callable
 
 import pytest
 
-from bridge.client import ExecutorClient
-from bridge.mock import Box, KinematicMockExecutor
-from bridge.node import (
+from touchpath.bridge.client import ExecutorClient
+from touchpath.bridge.mock import Box, KinematicMockExecutor
+from touchpath.bridge.node import (
     REASON_BUSY,
     REASON_HEARTBEAT,
     REASON_NO_PLANNER,
@@ -18,11 +18,11 @@ from bridge.node import (
     ExecutorNode,
     describe_executors,
 )
-from protocol import CommandReply, ExecutorInfo, encode, keys
-from protocol.examples import straight_trajectory
-from protocol.liveliness import Presence
-from protocol.node import query_one
-from protocol.session import make_config, open_session
+from touchpath.protocol import CommandReply, ExecutorInfo, encode, keys
+from touchpath.protocol.examples import straight_trajectory
+from touchpath.protocol.liveliness import Presence
+from touchpath.protocol.node import query_one
+from touchpath.protocol.session import make_config, open_session
 
 WALL = Box(lower=(0.45, -0.5, 0.0), upper=(0.6, 0.5, 1.0))
 

@@ -12,12 +12,12 @@ from pathlib import Path
 
 import pytest
 
-from bridge.client import ExecutorClient
-from bridge.mock import KinematicMockExecutor
-from bridge.node import ExecutorNode
-from bridge.serve import EXIT_CELL_TAKEN
-from protocol.session import make_config, open_session
 from tests.support.doc_cell import doc_cell, write_task
+from touchpath.bridge.client import ExecutorClient
+from touchpath.bridge.mock import KinematicMockExecutor
+from touchpath.bridge.node import ExecutorNode
+from touchpath.bridge.serve import EXIT_CELL_TAKEN
+from touchpath.protocol.session import make_config, open_session
 
 CELL = "solo"
 
@@ -56,7 +56,11 @@ def _python_start_s() -> float:
     session opens (measured, so the 1 s target is on the refusal itself)."""
     t0 = time.monotonic()
     subprocess.run(
-        [sys.executable, "-c", "import zenoh, touchpath.cli, bridge.serve, simulator.server"],
+        [
+            sys.executable,
+            "-c",
+            "import zenoh, touchpath.cli.main, touchpath.bridge.serve, touchpath.simulator.server",
+        ],
         check=True,
         capture_output=True,
     )

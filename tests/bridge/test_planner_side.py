@@ -13,14 +13,14 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bridge.client import ExecutorClient
-from bridge.mock import KinematicMockExecutor
-from bridge.node import ExecutorNode
-from planner.remote import ExecutorConflictError, RemoteFollower
-from planner.store import RunStore
-from planner.zlink import ZenohExecutorLink, executor_census
-from protocol.messages import Result, Trajectory
-from protocol.session import make_config, open_session
+from touchpath.bridge.client import ExecutorClient
+from touchpath.bridge.mock import KinematicMockExecutor
+from touchpath.bridge.node import ExecutorNode
+from touchpath.planner.remote import ExecutorConflictError, RemoteFollower
+from touchpath.planner.store import RunStore
+from touchpath.planner.zlink import ZenohExecutorLink, executor_census
+from touchpath.protocol.messages import Result, Trajectory
+from touchpath.protocol.session import make_config, open_session
 
 CELL = "side"
 StartCell = Callable[..., tuple[ExecutorNode, ZenohExecutorLink]]

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from bridge.template import HardwareExecutorTemplate
-from protocol.examples import straight_trajectory
+from touchpath.bridge.template import HardwareExecutorTemplate
+from touchpath.protocol.examples import straight_trajectory
 
 
 def _template() -> HardwareExecutorTemplate:

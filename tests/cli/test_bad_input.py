@@ -21,7 +21,7 @@ from pathlib import Path
 
 import pytest
 
-from planner.store import RunStore
+from touchpath.planner.store import RunStore
 
 REPO = Path(__file__).resolve().parents[2]
 WALL = REPO / "tests" / "integration" / "data" / "wall"
@@ -200,7 +200,7 @@ def test_read_only_store_is_refused_by_the_planner_and_listed_by_runs(folder: Pa
 def test_relative_task_path_is_sent_absolute(folder: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A task file named relative to the user's folder goes to the planner as an absolute
     path; a scene name goes as it is."""
-    from planner.client import prepare_task
+    from touchpath.planner.client import prepare_task
 
     monkeypatch.chdir(folder)
     assert prepare_task("good.json") == str(folder.resolve() / "good.json")
@@ -212,8 +212,8 @@ def test_a_bug_keeps_its_traceback() -> None:
     """Only input errors become one line; anything else is a bug and is re-raised."""
     import sqlite3
 
-    from planner.store import StoreError
-    from touchpath.cli import describe_input_error
+    from touchpath.cli.main import describe_input_error
+    from touchpath.planner.store import StoreError
 
     assert describe_input_error(KeyError("x")) is None
     assert describe_input_error(OSError("no file named")) is None

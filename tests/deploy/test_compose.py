@@ -14,7 +14,7 @@ import pytest
 import yaml
 import zenoh
 
-from touchpath.cli import COMMANDS
+from touchpath.cli.main import COMMANDS
 
 ROOT = Path(__file__).resolve().parents[2]
 

@@ -25,11 +25,11 @@ from typing import Any
 
 import pytest
 
-from protocol.liveliness import PeerWatcher
-from protocol.secure import secure_config
-from protocol.session import free_loopback_port, open_session
-from touchpath.certs import make_certs
-from touchpath.services import touchpath_argv
+from touchpath.cli.certs import make_certs
+from touchpath.cli.services import touchpath_argv
+from touchpath.protocol.liveliness import PeerWatcher
+from touchpath.protocol.secure import secure_config
+from touchpath.protocol.session import free_loopback_port, open_session
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.timeout(1800)]
 

@@ -14,9 +14,9 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from protocol.session import free_loopback_port
-from touchpath.demo import wait_for_cell
-from touchpath.services import Service, start, stop_all, touchpath_argv
+from touchpath.cli.demo import wait_for_cell
+from touchpath.cli.services import Service, start, stop_all, touchpath_argv
+from touchpath.protocol.session import free_loopback_port
 
 
 @dataclass

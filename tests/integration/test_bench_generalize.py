@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from touchpath.services import touchpath_argv
+from touchpath.cli.services import touchpath_argv
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 

@@ -8,8 +8,8 @@ from pathlib import Path
 
 import pytest
 
-from touchpath.demo import PAPER_TASKS
-from touchpath.services import touchpath_argv
+from touchpath.cli.demo import PAPER_TASKS
+from touchpath.cli.services import touchpath_argv
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow]
 

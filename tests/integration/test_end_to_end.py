@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from planner.store import RunStore
+from touchpath.planner.store import RunStore
 
 from .cell import Cell, make_cell
 
@@ -139,8 +139,8 @@ def test_malformed_messages_on_every_key_are_ignored(cell: Cell) -> None:
     """Garbage on every key during a run is logged and dropped; the run still succeeds."""
     import zenoh
 
-    from protocol import keys
-    from protocol.session import endpoint, make_config, open_session
+    from touchpath.protocol import keys
+    from touchpath.protocol.session import endpoint, make_config, open_session
 
     client = cell.client(WALL, "--json")
     garbage = [b"", b"\x00\xff garbage", b"\x81\xa4kind\xa6result", b"\xc1" * 64]

@@ -12,7 +12,7 @@ from pathlib import Path
 import jsonschema
 import pytest
 
-from touchpath.services import touchpath_argv
+from touchpath.cli.services import touchpath_argv
 
 from .cell import Cell, make_cell
 

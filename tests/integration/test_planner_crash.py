@@ -25,11 +25,11 @@ import numpy as np
 import pytest
 import zenoh
 
-from planner.store import RunStore
-from protocol import keys
-from protocol.codec import decode
-from protocol.messages import ExecutorState
-from protocol.session import endpoint, make_config, open_session
+from touchpath.planner.store import RunStore
+from touchpath.protocol import keys
+from touchpath.protocol.codec import decode
+from touchpath.protocol.messages import ExecutorState
+from touchpath.protocol.session import endpoint, make_config, open_session
 
 from .cell import Cell, make_cell
 

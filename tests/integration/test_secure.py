@@ -24,23 +24,23 @@ from pathlib import Path
 import pytest
 import zenoh
 
-from bridge.client import ExecutorClient
-from planner.store import RunStore
-from protocol import keys
-from protocol.codec import decode, encode
-from protocol.liveliness import PeerWatcher, Presence
-from protocol.messages import (
+from touchpath.bridge.client import ExecutorClient
+from touchpath.cli.certs import make_certs
+from touchpath.cli.services import Service, start, stop_all, touchpath_argv
+from touchpath.planner.store import RunStore
+from touchpath.protocol import keys
+from touchpath.protocol.codec import decode, encode
+from touchpath.protocol.liveliness import PeerWatcher, Presence
+from touchpath.protocol.messages import (
     Command,
     ExecutorState,
     JobRequest,
     Result,
     Trajectory,
 )
-from protocol.node import reliable_publisher
-from protocol.secure import secure_config
-from protocol.session import free_loopback_port, make_config, open_session
-from touchpath.certs import make_certs
-from touchpath.services import Service, start, stop_all, touchpath_argv
+from touchpath.protocol.node import reliable_publisher
+from touchpath.protocol.secure import secure_config
+from touchpath.protocol.session import free_loopback_port, make_config, open_session
 
 from .cell import Client
 

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 
-from protocol.session import free_loopback_port
-from touchpath.demo import wait_for_cell
-from touchpath.services import touchpath_argv
+from touchpath.cli.demo import wait_for_cell
+from touchpath.cli.services import touchpath_argv
+from touchpath.protocol.session import free_loopback_port
 
 pytestmark = [pytest.mark.integration, pytest.mark.timeout(120)]
 

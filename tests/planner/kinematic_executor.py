@@ -17,9 +17,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from planner.contact import Contact
-from planner.loop import FollowOutcome
-from planner.spline import sample_for_execution
+from touchpath.method.contact import Contact
+from touchpath.method.loop import FollowOutcome
+from touchpath.method.spline import sample_for_execution
 
 Array = NDArray[np.float64]
 

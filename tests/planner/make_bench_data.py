@@ -12,11 +12,11 @@ from pathlib import Path
 
 import numpy as np
 
-from planner.loop import LoopEvent, run_correction_loop
-from planner.params import preset
 from tests.planner.scenes import slot_scene, straight_path, wall_scene
+from touchpath.method.loop import LoopEvent, run_correction_loop
+from touchpath.method.params import preset
 
-OUT = Path(__file__).resolve().parents[2] / "planner" / "bench_data"
+OUT = Path(__file__).resolve().parents[2] / "bench" / "src" / "touchpath" / "bench" / "bench_data"
 
 
 def record(name: str, preset_name: str, overrides: dict, X0, executor, n_contacts: int) -> None:

@@ -10,11 +10,16 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from planner.auto_params import DEFAULT_SIZE_M, auto_params, geom_extent_m, size_from_contacts
-from planner.contact import Contact
-from planner.job import contact_params, held_size_m, task_params
-from planner.params import PRESETS, MethodParams, preset, preset_names
-from scenes.task import HeldGeom, TaskSpec, load_task
+from touchpath.method.auto_params import (
+    DEFAULT_SIZE_M,
+    auto_params,
+    geom_extent_m,
+    size_from_contacts,
+)
+from touchpath.method.contact import Contact
+from touchpath.method.params import PRESETS, MethodParams, preset, preset_names
+from touchpath.planner.job import contact_params, held_size_m, task_params
+from touchpath.scenes.task import HeldGeom, TaskSpec, load_task
 
 
 def _rule(L: float) -> dict[str, float]:

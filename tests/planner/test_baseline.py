@@ -5,14 +5,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.baseline import JointSpaceG1, g1_hat
-from planner.contact import Contact
-from planner.correction import correct
-from planner.dh_ik import DHArm, PathIK
-from planner.errors import PlannerError
-from planner.loop import run_correction_loop
-from planner.params import preset
 from tests.planner.scenes import TOOL_DOWN_XYZW, slot_scene, slot_scene_for_arm
+from touchpath.method.baseline import JointSpaceG1, g1_hat
+from touchpath.method.contact import Contact
+from touchpath.method.correction import correct
+from touchpath.method.dh_ik import DHArm, PathIK
+from touchpath.method.errors import PlannerError
+from touchpath.method.loop import run_correction_loop
+from touchpath.method.params import preset
 
 
 def cartesian_ik(poses: np.ndarray) -> np.ndarray:

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from planner import bench
+from touchpath.bench import optimizer as bench
 
 
 def test_stored_cases_span_the_papers_sizes() -> None:

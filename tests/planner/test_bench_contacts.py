@@ -8,9 +8,9 @@ import json
 import numpy as np
 import pytest
 
-from planner import bench_contacts
-from planner.bench import BENCH_DATA
-from planner.contact import contacts_from_json
+from touchpath.bench import contacts as bench_contacts
+from touchpath.bench.optimizer import BENCH_DATA
+from touchpath.method.contact import contacts_from_json
 
 
 def _base():

@@ -5,8 +5,8 @@ import json
 
 import pytest
 
-from planner.bench_generalize import add_arguments, aggregate, format_table, scene_figures
-from scenes.catalog import GENERALIZATION_SCENES
+from touchpath.bench.generalize import add_arguments, aggregate, format_table, scene_figures
+from touchpath.scenes.catalog import GENERALIZATION_SCENES
 
 
 def _summary(seed: int, success: bool, corrections: int, **extra) -> dict:

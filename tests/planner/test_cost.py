@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from planner.contact import Contact
-from planner.cost import (
+from touchpath.method.contact import Contact
+from touchpath.method.cost import (
     G2,
     G3,
     G4,
@@ -19,8 +19,8 @@ from planner.cost import (
     reference_terms,
     weight_matrix,
 )
-from planner.cost_kernel import quat_conj_right_matrices, rotvec_to_quat
-from planner.params import preset
+from touchpath.method.cost_kernel import quat_conj_right_matrices, rotvec_to_quat
+from touchpath.method.params import preset
 
 P = preset("part_extraction")  # beta_p = gamma_p = 0.1, sigma_p = 0.05
 PC = np.array([0.3, 0.0, 0.3])

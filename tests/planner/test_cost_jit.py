@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.contact import Contact
-from planner.cost import reference_cost, reference_terms
-from planner.cost_jit import build_jit_cost
-from planner.cost_kernel import build_cost
-from planner.errors import PlannerError
-from planner.params import preset
+from touchpath.method.contact import Contact
+from touchpath.method.cost import reference_cost, reference_terms
+from touchpath.method.cost_jit import build_jit_cost
+from touchpath.method.cost_kernel import build_cost
+from touchpath.method.errors import PlannerError
+from touchpath.method.params import preset
 
 PRESETS = ["part_box_unloading", "yarn_cone_removal", "part_extraction"]
 
@@ -258,7 +258,7 @@ def test_contact_bounds_hold_inside_their_region() -> None:
     parameters, then poses moved within the region."""
     from scipy.spatial.transform import Rotation
 
-    from planner import cost_jit as cj
+    from touchpath.method import cost_jit as cj
 
     rng = np.random.default_rng(16)
     checked = 0

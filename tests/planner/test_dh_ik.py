@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.dh_ik import PAPER_ARM_DH, DHArm, PathIK
-from planner.errors import IKError
+from touchpath.method.dh_ik import PAPER_ARM_DH, DHArm, PathIK
+from touchpath.method.errors import IKError
 
 
 def _well_conditioned(arm: DHArm, n: int, seed: int) -> np.ndarray:

@@ -10,8 +10,8 @@ import pytest
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from planner.contact import Contact
-from planner.explore import (
+from touchpath.method.contact import Contact
+from touchpath.method.explore import (
     MAX_MODE,
     MIN_TURN_RAD,
     SIMILAR_COS,

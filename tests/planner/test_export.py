@@ -14,7 +14,8 @@ import jsonschema
 import numpy as np
 import pytest
 
-from planner.export import (
+from touchpath.method.spline import sample_for_execution
+from touchpath.planner.export import (
     ExportError,
     absolute_quaternions,
     add_arguments,
@@ -22,12 +23,11 @@ from planner.export import (
     load_path,
     render,
 )
-from planner.export import run as export_run
-from planner.spline import sample_for_execution
-from planner.store import RunStore
-from protocol.messages import Contact, Result, Trajectory
-from protocol.rotations import absolute_rotation, quat_xyzw_to_matrix
-from scenes.task import load_task
+from touchpath.planner.export import run as export_run
+from touchpath.planner.store import RunStore
+from touchpath.protocol.messages import Contact, Result, Trajectory
+from touchpath.protocol.rotations import absolute_rotation, quat_xyzw_to_matrix
+from touchpath.scenes.task import load_task
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = json.loads((ROOT / "docs" / "export.schema.json").read_text())

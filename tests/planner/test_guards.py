@@ -10,10 +10,11 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from planner.contact import Contact
-from planner.correction import correct
-from planner.cost_jit import JitCost, build_jit_cost, guard_total
-from planner.guards import (
+from tests.planner.scenes import wall_scene
+from touchpath.method.contact import Contact
+from touchpath.method.correction import correct
+from touchpath.method.cost_jit import JitCost, build_jit_cost, guard_total
+from touchpath.method.guards import (
     AVOID_GROWTH,
     AVOID_WEIGHT,
     GUARD_COLS,
@@ -24,12 +25,11 @@ from planner.guards import (
     no_guards,
     reach_row,
 )
-from planner.optimizer import LeanNelderMead, Optimizer, OptimResult, initial_simplex
-from planner.optimizer_jit import JitNelderMead
-from planner.params import MethodParams, preset
-from planner.spline import evaluate
-from planner.workspace import Workspace, WorkspaceGuard
-from tests.planner.scenes import wall_scene
+from touchpath.method.optimizer import LeanNelderMead, Optimizer, OptimResult, initial_simplex
+from touchpath.method.optimizer_jit import JitNelderMead
+from touchpath.method.params import MethodParams, preset
+from touchpath.method.spline import evaluate
+from touchpath.method.workspace import Workspace, WorkspaceGuard
 
 Array = NDArray[np.float64]
 PE = preset("part_extraction")

@@ -5,15 +5,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.contact import Contact
-from planner.correction import correct
-from planner.insertion import (
+from touchpath.method.contact import Contact
+from touchpath.method.correction import correct
+from touchpath.method.insertion import (
     decide_insertion,
     inconsistency,
     insert_control_point,
     position_cost_gradient,
 )
-from planner.params import preset
+from touchpath.method.params import preset
 
 P = preset("part_extraction")  # d_r = 0.1, d_g = 0.01, E_th = 0.5
 

@@ -13,20 +13,20 @@ import numpy as np
 import pytest
 from llvmlite import binding as llvm
 
-from planner import jit_target
-from planner.bench import load_cases
-from planner.contact import contacts_from_json
-from planner.cost_jit import build_jit_cost
-from planner.params import preset
+from touchpath.bench.optimizer import load_cases
+from touchpath.method import jit_target
+from touchpath.method.contact import contacts_from_json
+from touchpath.method.cost_jit import build_jit_cost
+from touchpath.method.params import preset
 
 _PROBE = """
 import json, sys
 import numpy as np
-from planner import jit_target
-from planner.bench import load_cases
-from planner.contact import contacts_from_json
-from planner.cost_jit import build_jit_cost
-from planner.params import preset
+from touchpath.method import jit_target
+from touchpath.bench.optimizer import load_cases
+from touchpath.method.contact import contacts_from_json
+from touchpath.method.cost_jit import build_jit_cost
+from touchpath.method.params import preset
 out = {"wide": jit_target.wide_vectors(), "costs": []}
 for case in load_cases():
     params = preset(case["preset"], **case.get("overrides", {}))

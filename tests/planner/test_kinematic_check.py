@@ -6,12 +6,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.dh_ik import PAPER_ARM_DH, DHArm
-from planner.kinematic_check import MIN_SIGMA, KinematicCheck
-from planner.loop import run_correction_loop
-from planner.params import preset
-from scenes.task import load_task
 from tests.planner.scenes import wall_scene
+from touchpath.method.dh_ik import PAPER_ARM_DH, DHArm
+from touchpath.method.kinematic_check import MIN_SIGMA, KinematicCheck
+from touchpath.method.loop import run_correction_loop
+from touchpath.method.params import preset
+from touchpath.scenes.task import load_task
 
 LIMITS = np.array([[-np.pi, np.pi]] * 6)
 

@@ -9,10 +9,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from planner.contact import Contact
-from planner.loop import FollowOutcome, LoopEvent, LoopState, run_correction_loop
-from planner.params import preset
 from tests.planner.scenes import slot_scene, wall_scene
+from touchpath.method.contact import Contact
+from touchpath.method.loop import FollowOutcome, LoopEvent, LoopState, run_correction_loop
+from touchpath.method.params import preset
 
 PE = preset("part_extraction")
 

@@ -8,12 +8,17 @@ import numpy as np
 import pytest
 import scipy.optimize
 
-from planner import cost_jit
-from planner.contact import Contact
-from planner.correction import correct
-from planner.cost import build_cost
-from planner.optimizer import LeanNelderMead, ScipyNelderMead, matlab_simplex, per_kind_simplex
-from planner.params import preset
+from touchpath.method import cost_jit
+from touchpath.method.contact import Contact
+from touchpath.method.correction import correct
+from touchpath.method.cost import build_cost
+from touchpath.method.optimizer import (
+    LeanNelderMead,
+    ScipyNelderMead,
+    matlab_simplex,
+    per_kind_simplex,
+)
+from touchpath.method.params import preset
 
 
 def _line(n: int) -> np.ndarray:

@@ -5,20 +5,20 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.bench import load_cases
-from planner.contact import Contact, contacts_from_json
-from planner.correction import correct
-from planner.cost_jit import build_jit_cost
-from planner.cost_kernel import build_cost
-from planner.optimizer import (
+from touchpath.bench.optimizer import load_cases
+from touchpath.method.contact import Contact, contacts_from_json
+from touchpath.method.correction import correct
+from touchpath.method.cost_jit import build_jit_cost
+from touchpath.method.cost_kernel import build_cost
+from touchpath.method.optimizer import (
     LeanNelderMead,
     ScipyNelderMead,
     initial_simplex,
     make_optimizer,
     per_kind_simplex,
 )
-from planner.optimizer_jit import JitNelderMead
-from planner.params import preset
+from touchpath.method.optimizer_jit import JitNelderMead
+from touchpath.method.params import preset
 
 
 def _case(case):

@@ -6,8 +6,8 @@ import math
 
 import pytest
 
-from planner.errors import PlannerError
-from planner.params import MethodParams, preset, preset_names
+from touchpath.method.errors import PlannerError
+from touchpath.method.params import MethodParams, preset, preset_names
 
 
 def test_presets_hold_table_1() -> None:

@@ -10,11 +10,13 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from planner.contact import Contact
-from planner.correction import correct
-from planner.explore import explored_contacts
-from planner.guards import AvoidSet
-from planner.loop import (
+from tests.planner.kinematic_executor import KinematicExecutor
+from tests.planner.scenes import slot_scene, wall_scene
+from touchpath.method.contact import Contact
+from touchpath.method.correction import correct
+from touchpath.method.explore import explored_contacts
+from touchpath.method.guards import AvoidSet
+from touchpath.method.loop import (
     MAX_REPLANS,
     FollowOutcome,
     Infeasible,
@@ -22,10 +24,8 @@ from planner.loop import (
     LoopState,
     run_correction_loop,
 )
-from planner.params import preset
-from planner.spline import sample_for_execution
-from tests.planner.kinematic_executor import KinematicExecutor
-from tests.planner.scenes import slot_scene, wall_scene
+from touchpath.method.params import preset
+from touchpath.method.spline import sample_for_execution
 
 Array = NDArray[np.float64]
 PE = preset("part_extraction")

@@ -6,8 +6,14 @@ import numpy as np
 import pytest
 from scipy.interpolate import CubicSpline
 
-from planner.errors import PlannerError
-from planner.spline import basis, evaluate, path_length, sample_for_execution, tangent_at_knots
+from touchpath.method.errors import PlannerError
+from touchpath.method.spline import (
+    basis,
+    evaluate,
+    path_length,
+    sample_for_execution,
+    tangent_at_knots,
+)
 
 
 def _random_path(n: int, seed: int = 0) -> np.ndarray:

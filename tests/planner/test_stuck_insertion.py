@@ -5,16 +5,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from planner.contact import Contact
-from planner.explore import (
+from touchpath.method.contact import Contact
+from touchpath.method.explore import (
     MAX_CONTROL_POINTS,
     insert_at_segment,
     moved_near,
     repeats_earlier,
     segment_of,
 )
-from planner.loop import FollowOutcome, LoopState, run_correction_loop
-from planner.params import preset
+from touchpath.method.loop import FollowOutcome, LoopState, run_correction_loop
+from touchpath.method.params import preset
 
 PE = preset("part_extraction")
 X3 = np.array([[0.0, 0, 0, 0, 0, 0], [0.3, 0, 0, 0, 0, 0], [0.6, 0, 0, 0, 0, 0]])

@@ -8,11 +8,11 @@ import sys
 
 import numpy as np
 
-from planner.bench import load_cases
-from planner.contact import contacts_from_json
-from planner.correction import correct
-from planner.params import preset
-from planner.warmup import warm_up
+from touchpath.bench.optimizer import load_cases
+from touchpath.method.contact import contacts_from_json
+from touchpath.method.correction import correct
+from touchpath.method.params import preset
+from touchpath.planner.warmup import warm_up
 
 CASE = "wall_n3_c1"
 
@@ -33,7 +33,10 @@ def test_first_correction_after_warm_up_is_fast() -> None:
 def test_warmup_module_runs_as_the_docker_build_calls_it() -> None:
     """`python -m planner.warmup` (the Dockerfile's RUN step) prints its figures as JSON."""
     proc = subprocess.run(
-        [sys.executable, "-m", "planner.warmup"], capture_output=True, text=True, timeout=300
+        [sys.executable, "-m", "touchpath.planner.warmup"],
+        capture_output=True,
+        text=True,
+        timeout=300,
     )
     assert proc.returncode == 0, proc.stderr
     figures = json.loads(proc.stdout.strip().splitlines()[-1])

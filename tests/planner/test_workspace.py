@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from planner.contact import Contact
-from planner.correction import correct
-from planner.optimizer import ScipyNelderMead
-from planner.params import preset
-from planner.spline import evaluate
-from planner.workspace import Workspace, WorkspaceGuard
+from touchpath.method.contact import Contact
+from touchpath.method.correction import correct
+from touchpath.method.optimizer import ScipyNelderMead
+from touchpath.method.params import preset
+from touchpath.method.spline import evaluate
+from touchpath.method.workspace import Workspace, WorkspaceGuard
 
 PARAMS = preset("part_box_unloading")  # sigma_p = 0.5 m: no cheap sideways escape
 
@@ -51,7 +51,7 @@ def test_guard_changes_nothing_when_the_workspace_does_not_bind() -> None:
 
 def test_guard_around_the_compiled_optimiser_keeps_the_path_inside() -> None:
     """With the default (compiled) optimiser inside, the guard still holds the floor."""
-    from planner.optimizer import make_optimizer
+    from touchpath.method.optimizer import make_optimizer
 
     X, contacts = _floor_case()
     ws = Workspace(center=(0.0, 0.0, 0.106), radius_m=0.95, z_min_m=0.05)

@@ -7,7 +7,7 @@ import json
 
 import pytest
 
-from protocol import bench
+from touchpath.bench import protocol as bench
 
 
 @pytest.mark.integration

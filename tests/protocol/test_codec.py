@@ -11,7 +11,7 @@ import msgpack
 import numpy as np
 import pytest
 
-from protocol import (
+from touchpath.protocol import (
     MAX_PAYLOAD_BYTES,
     MESSAGE_TYPES,
     PROTOCOL_VERSION,
@@ -25,7 +25,7 @@ from protocol import (
     decode,
     encode,
 )
-from protocol.examples import example_messages, straight_trajectory
+from touchpath.protocol.examples import example_messages, straight_trajectory
 
 EXAMPLES = example_messages()
 

@@ -6,7 +6,7 @@ import json
 import re
 from pathlib import Path
 
-from protocol import MESSAGE_TYPES, from_map, keys
+from touchpath.protocol import MESSAGE_TYPES, from_map, keys
 
 DOC = Path(__file__).resolve().parents[2] / "docs" / "protocol.md"
 

@@ -10,8 +10,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from protocol import ProtocolError, decode, encode
-from protocol.examples import example_messages
+from touchpath.protocol import ProtocolError, decode, encode
+from touchpath.protocol.examples import example_messages
 
 EXAMPLES = {kind: msg.model_dump(mode="python") for kind, msg in example_messages().items()}
 

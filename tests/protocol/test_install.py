@@ -13,11 +13,14 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[2]
+# The workspace members a hardware-bridge author installs (the bridge needs the protocol).
+PROTOCOL_AND_BRIDGE = [str(REPO / "protocol"), str(REPO / "bridge")]
 
 CHECK = """
 import importlib.util, sys
-import protocol, protocol.session, protocol.liveliness, bridge, bridge.node, bridge.mock
-from protocol.examples import example_messages
+import touchpath.protocol as protocol, touchpath.protocol.session, touchpath.protocol.liveliness
+import touchpath.bridge, touchpath.bridge.node, touchpath.bridge.mock
+from touchpath.protocol.examples import example_messages
 for m in example_messages().values():
     assert protocol.decode(protocol.encode(m)) == m
 for name in ("mujoco", "scipy"):
@@ -53,7 +56,7 @@ def test_base_install_imports_protocol_without_mujoco_or_scipy(tmp_path: Path) -
     env.pop("PYTHONPATH", None)
     subprocess.run([*uv, "venv", "--python", "3.11", str(venv)], check=True, env=env, timeout=120)
     subprocess.run(
-        [*uv, "pip", "install", "--python", str(venv / "bin/python"), str(REPO)],
+        [*uv, "pip", "install", "--python", str(venv / "bin/python"), *PROTOCOL_AND_BRIDGE],
         check=True,
         env=env,
         timeout=600,

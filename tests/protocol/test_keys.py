@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from protocol import ProtocolError, keys
+from touchpath.protocol import ProtocolError, keys
 
 
 def test_keys_live_under_the_cell_namespace() -> None:

@@ -11,8 +11,8 @@ from collections.abc import Callable
 
 import pytest
 
-from protocol.liveliness import PeerEvent, PeerWatcher, Presence
-from protocol.session import make_config, open_session
+from touchpath.protocol.liveliness import PeerEvent, PeerWatcher, Presence
+from touchpath.protocol.session import make_config, open_session
 
 CELL = "test"
 

@@ -8,8 +8,8 @@ from dataclasses import dataclass
 
 import pytest
 
-from protocol import Heartbeat, Trajectory, encode
-from protocol.node import Inbox, Sequencer
+from touchpath.protocol import Heartbeat, Trajectory, encode
+from touchpath.protocol.node import Inbox, Sequencer
 
 
 @dataclass

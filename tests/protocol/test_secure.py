@@ -14,8 +14,9 @@ import zenoh
 from cryptography import x509
 from cryptography.x509.oid import ExtendedKeyUsageOID, NameOID
 
-from protocol import keys
-from protocol.secure import (
+from touchpath.cli.certs import make_certs
+from touchpath.protocol import keys
+from touchpath.protocol.secure import (
     CERT_ROLES,
     MAX_MESSAGE_BYTES,
     SecureError,
@@ -24,8 +25,7 @@ from protocol.secure import (
     secure_config,
     templates,
 )
-from protocol.session import free_loopback_port, make_config, open_session
-from touchpath.certs import make_certs
+from touchpath.protocol.session import free_loopback_port, make_config, open_session
 
 REPO = Path(__file__).resolve().parents[2]
 CELL = "sec"
@@ -232,7 +232,9 @@ def test_deploy_templates_are_the_generated_ones() -> None:
     expected = templates()
     assert sorted(p.name for p in folder.glob("*.json5")) == sorted(expected)
     for name, text in expected.items():
-        assert (folder / name).read_text() == text, f"regenerate {name}: python -m protocol.secure"
+        assert (folder / name).read_text() == text, (
+            f"regenerate {name}: python -m touchpath.protocol.secure"
+        )
         body = json.loads("\n".join(ln for ln in text.splitlines() if not ln.startswith("//")))
         config = zenoh.Config()
         for key in ("mode", "access_control"):

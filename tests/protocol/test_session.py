@@ -12,8 +12,8 @@ from pathlib import Path
 import pytest
 from zenoh import open as zenoh_open
 
-from protocol import Heartbeat, decode, encode
-from protocol.session import (
+from touchpath.protocol import Heartbeat, decode, encode
+from touchpath.protocol.session import (
     add_session_arguments,
     config_from_args,
     endpoint,

@@ -4,9 +4,9 @@ import mujoco
 import numpy as np
 import pytest
 
-from scenes.task import load_task
-from simulator.model import build_model
-from simulator.scene_dynamics import (
+from touchpath.scenes.task import load_task
+from touchpath.simulator.model import build_model
+from touchpath.simulator.scene_dynamics import (
     SceneDynamics,
     apply_perturbation,
     build_sweep_model,
@@ -133,7 +133,7 @@ def test_unknown_body_names_fail_clearly():
 
 def test_the_moving_cart_is_what_blocks_the_taught_box_path():
     """With the cart held parked the taught box path is free; with the cart moving it is not."""
-    from simulator.scene_dynamics import kinematic_sweep, spline_poses
+    from touchpath.simulator.scene_dynamics import kinematic_sweep, spline_poses
 
     task = load_task("part_box_unloading")
     poses = spline_poses(task.control_points, 1500)
@@ -147,7 +147,7 @@ def test_the_cart_is_in_the_lane_before_the_box_crosses_it_on_either_path():
     """On the taught and the (higher) clearing path alike the box triggers the cart, and the cart
     has stopped in the lane before the box crosses the lane's centre line: the clearing path is
     free because it passes above the cart, not because the cart never came."""
-    from simulator.scene_dynamics import spline_poses
+    from touchpath.simulator.scene_dynamics import spline_poses
 
     task = load_task("part_box_unloading")
     for cps in (task.control_points, task.clearing_control_points):

@@ -9,10 +9,10 @@ import uuid
 import numpy as np
 import pytest
 
-from protocol.messages import Trajectory
-from scenes.task import list_scenes, load_task
-from simulator.executor import MujocoExecutor
-from simulator.scene_dynamics import path_length, spline_poses
+from touchpath.protocol.messages import Trajectory
+from touchpath.scenes.task import list_scenes, load_task
+from touchpath.simulator.executor import MujocoExecutor
+from touchpath.simulator.scene_dynamics import path_length, spline_poses
 
 STEP_M, STEP_RAD = 0.004, 0.02  # sample spacing
 TURN_RAD_S = 0.5  # time given to pure rotations

@@ -8,13 +8,18 @@ import mujoco
 import numpy as np
 import pytest
 
-from scenes.catalog import PAPER_SCENES
-from scenes.task import list_scenes, load_task
-from simulator.arm import PAPER_DH, dh_fk
-from simulator.ik import IKSolver
-from simulator.model import build_model
-from simulator.pose import absolute_rotations, quat_xyzw_to_matrix
-from simulator.scene_dynamics import build_sweep_model, kinematic_sweep, path_length, spline_poses
+from touchpath.scenes.catalog import PAPER_SCENES
+from touchpath.scenes.task import list_scenes, load_task
+from touchpath.simulator.arm import PAPER_DH, dh_fk
+from touchpath.simulator.ik import IKSolver
+from touchpath.simulator.model import build_model
+from touchpath.simulator.pose import absolute_rotations, quat_xyzw_to_matrix
+from touchpath.simulator.scene_dynamics import (
+    build_sweep_model,
+    kinematic_sweep,
+    path_length,
+    spline_poses,
+)
 
 SCENES = list_scenes()
 SEEDS = range(5)  # perturbation seeds every scene must be valid for (the benchmarks' trials)

@@ -7,10 +7,10 @@ import zlib
 import numpy as np
 import pytest
 
-from scenes.task import load_task
-from simulator.render import render_image, render_scene, write_png
-from simulator.scene_dynamics import spline_poses
-from touchpath.cli import main
+from touchpath.cli.main import main
+from touchpath.scenes.task import load_task
+from touchpath.simulator.render import render_image, render_scene, write_png
+from touchpath.simulator.scene_dynamics import spline_poses
 
 W, H = 160, 120
 

@@ -7,9 +7,16 @@ from pathlib import Path
 
 import pytest
 
-from scenes.catalog import GENERALIZATION_SCENES, PAPER_SCENES
-from scenes.shapes import hollow_cone_staves
-from scenes.task import SCENES_DIR, TaskError, TaskSpec, list_scenes, load_task, scene_xml_path
+from touchpath.scenes.catalog import GENERALIZATION_SCENES, PAPER_SCENES
+from touchpath.scenes.shapes import hollow_cone_staves
+from touchpath.scenes.task import (
+    SCENES_DIR,
+    TaskError,
+    TaskSpec,
+    list_scenes,
+    load_task,
+    scene_xml_path,
+)
 
 PAPER = {  # Table 2 initial lengths and mean corrections; Table 3 noise levels
     "part_box_unloading": (1.04, 1.6, 0.1),
@@ -168,7 +175,7 @@ def test_yarn_cone_matches_its_generator():
 def test_importing_scenes_needs_neither_mujoco_nor_scipy():
     """scenes.task imports without pulling in MuJoCo or SciPy (protocol-only install)."""
     code = (
-        "import sys, scenes.task, scenes.shapes; "
+        "import sys, touchpath.scenes.task, touchpath.scenes.shapes; "
         "bad = [m for m in ('mujoco', 'scipy') if m in sys.modules]; "
         "sys.exit(1 if bad else 0)"
     )
@@ -179,7 +186,7 @@ def test_importing_scenes_needs_neither_mujoco_nor_scipy():
 @pytest.mark.parametrize("name", PAPER_SCENES)
 def test_params_name_a_planner_preset(name):
     """Each task's params names a Table 1 preset the planner defines, overrides applied cleanly."""
-    params = pytest.importorskip("planner.params")
+    params = pytest.importorskip("touchpath.method.params")
     task = load_task(name)
     assert task.params in params.preset_names()
     params.preset(task.params, **task.param_overrides)

@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bridge.mock import Box, KinematicMockExecutor
-from planner.job import JobContext, run_job
-from planner.local_link import LocalLink
-from planner.store import RunStore
-from protocol.messages import JobEvent, JobRequest
+from touchpath.bridge.mock import Box, KinematicMockExecutor
+from touchpath.planner.job import JobContext, run_job
+from touchpath.planner.local_link import LocalLink
+from touchpath.planner.store import RunStore
+from touchpath.protocol.messages import JobEvent, JobRequest
 
 WALL_TASK = {
     "name": "wall_test",
@@ -109,7 +109,7 @@ def test_resumed_job_replays_stored_results_and_ends_on_the_same_path(tmp_path: 
 
 def test_job_with_unknown_task_is_refused_with_the_valid_names(tmp_path: Path) -> None:
     """A job naming no known scene ends in an error event that lists the valid scenes."""
-    from planner.job import validate_request
+    from touchpath.planner.job import validate_request
 
     with pytest.raises(ValueError, match="valid scene names"):
         validate_request(JobRequest(task="no_such_scene"))
@@ -119,7 +119,7 @@ def test_report_plots_a_stored_run(tmp_path: Path) -> None:
     """`touchpath report` writes the path and cost plots of a finished run as PNG images."""
     import matplotlib.image as mpimg
 
-    from planner.report import write_report
+    from touchpath.planner.report import write_report
 
     with RunStore(tmp_path / "s.sqlite3") as store:
         link = LocalLink(KinematicMockExecutor(boxes=[_wall()]))

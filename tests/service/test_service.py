@@ -18,17 +18,17 @@ from pathlib import Path
 
 import pytest
 
-from bridge.mock import KinematicMockExecutor
-from planner.local_link import LocalLink
-from planner.service import MAX_QUEUED_JOBS, PlannerNode, QueuedJob
-from planner.store import RunStore
-from protocol import keys
-from protocol.codec import decode
-from protocol.liveliness import Presence
-from protocol.messages import JobEvent, JobRequest, Trajectory
-from protocol.session import free_loopback_port, make_config, open_session
 from tests.integration import cell
-from touchpath.services import touchpath_argv
+from touchpath.bridge.mock import KinematicMockExecutor
+from touchpath.cli.services import touchpath_argv
+from touchpath.planner.local_link import LocalLink
+from touchpath.planner.service import MAX_QUEUED_JOBS, PlannerNode, QueuedJob
+from touchpath.planner.store import RunStore
+from touchpath.protocol import keys
+from touchpath.protocol.codec import decode
+from touchpath.protocol.liveliness import Presence
+from touchpath.protocol.messages import JobEvent, JobRequest, Trajectory
+from touchpath.protocol.session import free_loopback_port, make_config, open_session
 
 from .test_job import WALL_TASK, _wall
 

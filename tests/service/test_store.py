@@ -11,7 +11,7 @@ from pathlib import Path
 
 import pytest
 
-from planner.store import RunStore, StoreError
+from touchpath.planner.store import RunStore, StoreError
 
 
 def _new_run(store: RunStore, run_id: str = "r1") -> None:
@@ -33,7 +33,7 @@ def test_records_survive_sigkill_of_the_writer(tmp_path: Path) -> None:
     script = textwrap.dedent(
         f"""
         import os, signal
-        from planner.store import RunStore
+        from touchpath.planner.store import RunStore
         s = RunStore({str(db)!r})
         s.create_run("r1", cell="c", task="t", method="proposed", seed=1, noise_sigma=0.0,
                      max_attempts=20, job={{}})

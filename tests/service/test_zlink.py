@@ -7,12 +7,12 @@ from collections.abc import Iterator
 import pytest
 import zenoh
 
-from planner.zlink import MAX_EXPECTED, MAX_RESULTS, ZenohExecutorLink
-from protocol import keys
-from protocol.codec import encode
-from protocol.messages import Result, Trajectory
-from protocol.node import reliable_publisher
-from protocol.session import free_loopback_port, make_config, open_session
+from touchpath.planner.zlink import MAX_EXPECTED, MAX_RESULTS, ZenohExecutorLink
+from touchpath.protocol import keys
+from touchpath.protocol.codec import encode
+from touchpath.protocol.messages import Result, Trajectory
+from touchpath.protocol.node import reliable_publisher
+from touchpath.protocol.session import free_loopback_port, make_config, open_session
 
 pytestmark = pytest.mark.timeout(60)
 

@@ -3,8 +3,8 @@
 import mujoco
 import numpy as np
 
-from simulator.arm import JOINT_LIMITS, PAPER_DH, dh_fk
-from simulator.model import build_model
+from touchpath.simulator.arm import JOINT_LIMITS, PAPER_DH, dh_fk
+from touchpath.simulator.model import build_model
 
 
 def test_mujoco_fk_equals_dh_product_at_random_configurations():
@@ -33,7 +33,7 @@ def test_dh_table_is_table_a1():
 
 def test_only_held_object_geoms_collide():
     """Arm link geoms are visual-only; the held object's geoms collide."""
-    from simulator.model import Primitive
+    from touchpath.simulator.model import Primitive
 
     arm = build_model(held_geoms=[Primitive("box", (0.02, 0.02, 0.02))])
     m = arm.model

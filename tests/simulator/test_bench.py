@@ -1,6 +1,6 @@
 """Tests of simulator.bench: the figures `touchpath bench sim --json` prints."""
 
-from simulator.bench import run_bench
+from touchpath.bench.simulator import run_bench
 
 
 def test_bench_reports_realtime_factor_steps_and_ik_time():

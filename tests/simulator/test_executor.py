@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from protocol.messages import Command, Trajectory
-from simulator.arm import dh_fk
-from simulator.executor import HOME_Q, MujocoExecutor
-from simulator.model import Primitive
+from touchpath.protocol.messages import Command, Trajectory
+from touchpath.simulator.arm import dh_fk
+from touchpath.simulator.executor import HOME_Q, MujocoExecutor
+from touchpath.simulator.model import Primitive
 
 # R_ref = the home orientation (TCP pointing down), so rotation vectors are zero along paths.
 R_HOME = dh_fk(HOME_Q)[:3, :3]

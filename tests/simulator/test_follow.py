@@ -2,8 +2,8 @@
 
 import numpy as np
 
-from simulator.arm import JOINT_VEL_LIMITS
-from simulator.follow import (
+from touchpath.simulator.arm import JOINT_VEL_LIMITS
+from touchpath.simulator.follow import (
     JointPlan,
     check_joint_speed,
     check_tcp_speed,

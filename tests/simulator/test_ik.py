@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from simulator.arm import JOINT_LIMITS, dh_fk
-from simulator.ik import IKSolver
-from simulator.model import build_model
+from touchpath.simulator.arm import JOINT_LIMITS, dh_fk
+from touchpath.simulator.ik import IKSolver
+from touchpath.simulator.model import build_model
 
 
 @pytest.fixture(scope="module")

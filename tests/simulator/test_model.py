@@ -4,8 +4,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from scenes.task import list_scenes, load_task
-from simulator.model import ModelError, Primitive, build_model
+from touchpath.scenes.task import list_scenes, load_task
+from touchpath.simulator.model import ModelError, Primitive, build_model
 
 
 def test_bare_model_has_arm_floor_and_1khz_step():

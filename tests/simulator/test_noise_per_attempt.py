@@ -6,10 +6,10 @@ from pathlib import Path
 
 import numpy as np
 
-from planner.spline import sample_for_execution
-from protocol.messages import Trajectory
-from scenes.task import load_task
-from simulator.executor import MujocoExecutor
+from touchpath.method.spline import sample_for_execution
+from touchpath.protocol.messages import Trajectory
+from touchpath.scenes.task import load_task
+from touchpath.simulator.executor import MujocoExecutor
 
 WALL = Path(__file__).resolve().parents[1] / "integration" / "data" / "wall" / "task.json"
 

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from protocol.messages import Trajectory
-from scenes.task import TaskSpec, list_scenes, load_task
-from simulator.executor import MujocoExecutor
-from simulator.scene_dynamics import spline_poses
+from touchpath.protocol.messages import Trajectory
+from touchpath.scenes.task import TaskSpec, list_scenes, load_task
+from touchpath.simulator.executor import MujocoExecutor
+from touchpath.simulator.scene_dynamics import spline_poses
 
 
 def _trajectory(task: TaskSpec, control_points) -> Trajectory:

@@ -3,10 +3,10 @@
 import mujoco
 import numpy as np
 
-from simulator.ik import IKSolver
-from simulator.model import Primitive, build_model
-from simulator.sensing import WrenchSensor
-from simulator.sim import ArmSim
+from touchpath.simulator.ik import IKSolver
+from touchpath.simulator.model import Primitive, build_model
+from touchpath.simulator.sensing import WrenchSensor
+from touchpath.simulator.sim import ArmSim
 
 # Joints with the TCP near (0.5, 0, 0.3) m pointing down (TCP z = -base z).
 Q_DOWN = np.array([-1.805, 0.201, -1.727, 0.0, 1.214, -1.805])

@@ -15,16 +15,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from bridge.conformance import run_checks
-from bridge.node import REASON_NO_PLANNER
-from protocol import keys
-from protocol.codec import decode, encode
-from protocol.liveliness import PeerWatcher, Presence
-from protocol.messages import ExecutorInfo, ExecutorState, Result, Trajectory
-from protocol.node import query_one, reliable_publisher
-from protocol.session import free_loopback_port, make_config, open_session
-from scenes.task import load_task
-from simulator.scene_dynamics import spline_poses
+from touchpath.bridge.conformance import run_checks
+from touchpath.bridge.node import REASON_NO_PLANNER
+from touchpath.protocol import keys
+from touchpath.protocol.codec import decode, encode
+from touchpath.protocol.liveliness import PeerWatcher, Presence
+from touchpath.protocol.messages import ExecutorInfo, ExecutorState, Result, Trajectory
+from touchpath.protocol.node import query_one, reliable_publisher
+from touchpath.protocol.session import free_loopback_port, make_config, open_session
+from touchpath.scenes.task import load_task
+from touchpath.simulator.scene_dynamics import spline_poses
 
 REPO = Path(__file__).resolve().parents[2]
 CELL = "simtest"

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from planner.spline import sample_for_execution
-from protocol.messages import CheckReply, Trajectory
-from scenes.task import TaskSpec, load_task
-from simulator.executor import MujocoExecutor
+from touchpath.method.spline import sample_for_execution
+from touchpath.protocol.messages import CheckReply, Trajectory
+from touchpath.scenes.task import TaskSpec, load_task
+from touchpath.simulator.executor import MujocoExecutor
 
 Array = NDArray[np.float64]
 SCENE = "part_extraction"

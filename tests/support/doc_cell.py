@@ -15,8 +15,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from touchpath.demo import wait_for_cell
-from touchpath.services import Service, start, stop_all, touchpath_argv
+from touchpath.cli.demo import wait_for_cell
+from touchpath.cli.services import Service, start, stop_all, touchpath_argv
 
 DOC_EXECUTOR = Path(__file__).resolve().parent / "doc_executor.py"
 

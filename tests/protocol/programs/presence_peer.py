@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import argparse
 
-from protocol.liveliness import Presence
-from protocol.session import install_stop_handlers, make_config, open_session
+from touchpath.protocol.liveliness import Presence
+from touchpath.protocol.session import install_stop_handlers, make_config, open_session
 
 
 def main() -> int:

@@ -9,10 +9,10 @@ from __future__ import annotations
 import argparse
 import json
 
-from protocol import Result, Trajectory, keys
-from protocol.liveliness import Presence
-from protocol.node import Inbox, Outbox, Sequencer, reliable_publisher
-from protocol.session import install_stop_handlers, make_config, open_session
+from touchpath.protocol import Result, Trajectory, keys
+from touchpath.protocol.liveliness import Presence
+from touchpath.protocol.node import Inbox, Outbox, Sequencer, reliable_publisher
+from touchpath.protocol.session import install_stop_handlers, make_config, open_session
 
 
 def main() -> int:

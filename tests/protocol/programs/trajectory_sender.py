@@ -11,11 +11,11 @@ import json
 import threading
 import time
 
-from protocol import Result, keys
-from protocol.examples import straight_trajectory
-from protocol.liveliness import PeerWatcher
-from protocol.node import Inbox, Outbox, Sequencer, reliable_publisher
-from protocol.session import make_config, open_session
+from touchpath.protocol import Result, keys
+from touchpath.protocol.examples import straight_trajectory
+from touchpath.protocol.liveliness import PeerWatcher
+from touchpath.protocol.node import Inbox, Outbox, Sequencer, reliable_publisher
+from touchpath.protocol.session import make_config, open_session
 
 
 def main() -> int:

@@ -44,12 +44,12 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from planner.bench import BENCH_DATA
-from planner.contact import Contact, contacts_from_json
-from planner.correction import correct
-from planner.cost_jit import JitCost, build_jit_cost
-from planner.optimizer import ScipyNelderMead, initial_simplex
-from planner.params import MethodParams, preset
+from touchpath.bench.optimizer import BENCH_DATA
+from touchpath.method.contact import Contact, contacts_from_json
+from touchpath.method.correction import correct
+from touchpath.method.cost_jit import JitCost, build_jit_cost
+from touchpath.method.optimizer import ScipyNelderMead, initial_simplex
+from touchpath.method.params import MethodParams, preset
 
 SIZES = (1, 2, 5, 10, 20, 50, 100)
 HISTORIES = ("clustered", "spread")

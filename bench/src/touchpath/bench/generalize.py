@@ -33,11 +33,11 @@ from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-from protocol.session import free_loopback_port
-from scenes.catalog import GENERALIZATION_SCENES
-from scenes.task import TaskError, load_task
-from touchpath.demo import wait_for_cell
-from touchpath.services import start_cell, stop_all, touchpath_argv
+from touchpath.cli.demo import wait_for_cell
+from touchpath.cli.services import start_cell, stop_all, touchpath_argv
+from touchpath.protocol.session import free_loopback_port
+from touchpath.scenes.catalog import GENERALIZATION_SCENES
+from touchpath.scenes.task import TaskError, load_task
 
 RUN_TIMEOUT_S = 1800.0
 """Longest one `touchpath run` may take (20 attempts on the slowest scene take about a minute)."""

@@ -46,19 +46,19 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from planner import jit_target
-from planner.contact import contacts_from_json
-from planner.cost import reference_cost
-from planner.cost_jit import build_jit_cost
-from planner.cost_kernel import build_cost
-from planner.optimizer import (
+from touchpath.method import jit_target
+from touchpath.method.contact import contacts_from_json
+from touchpath.method.cost import reference_cost
+from touchpath.method.cost_jit import build_jit_cost
+from touchpath.method.cost_kernel import build_cost
+from touchpath.method.optimizer import (
     LeanNelderMead,
     Optimizer,
     ScipyNelderMead,
     initial_simplex,
 )
-from planner.optimizer_jit import JitNelderMead, jit_compile_stats
-from planner.params import preset
+from touchpath.method.optimizer_jit import JitNelderMead, jit_compile_stats
+from touchpath.method.params import preset
 
 Array = NDArray[np.float64]
 

@@ -20,10 +20,10 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from protocol.session import free_loopback_port
-from scenes.task import load_task
-from touchpath.demo import PAPER_TASKS, wait_for_cell
-from touchpath.services import start_cell, stop_all, touchpath_argv
+from touchpath.cli.demo import PAPER_TASKS, wait_for_cell
+from touchpath.cli.services import start_cell, stop_all, touchpath_argv
+from touchpath.protocol.session import free_loopback_port
+from touchpath.scenes.task import load_task
 
 GIVE_UP_CORRECTIONS = 20
 """Table 3 convention: a trial that found no path within 20 attempts counts 20 corrections."""
@@ -155,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
         args.out.mkdir(parents=True, exist_ok=True)
         (args.out / "paper.json").write_text(json.dumps(result, indent=2))
         (args.out / "raw_runs.json").write_text(json.dumps(raw, indent=2))
-        from planner.bench_plots import write_plots
+        from touchpath.bench.plots import write_plots
 
         for f in write_plots(result, raw, args.out):
             print(f, file=sys.stderr)

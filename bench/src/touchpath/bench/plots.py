@@ -12,7 +12,7 @@ matplotlib.use("Agg")  # headless
 import matplotlib.pyplot as plt
 import numpy as np
 
-from scenes.task import load_task
+from touchpath.scenes.task import load_task
 
 
 def _paper(task: str) -> dict[str, Any]:

@@ -23,12 +23,12 @@ from pathlib import Path
 import numpy as np
 import zenoh
 
-from protocol import keys
-from protocol.codec import decode, encode
-from protocol.examples import example_messages
-from protocol.messages import Result
-from protocol.node import Sequencer, reliable_publisher
-from protocol.session import (
+from touchpath.protocol import keys
+from touchpath.protocol.codec import decode, encode
+from touchpath.protocol.examples import example_messages
+from touchpath.protocol.messages import Result
+from touchpath.protocol.node import Sequencer, reliable_publisher
+from touchpath.protocol.session import (
     free_loopback_port,
     install_stop_handlers,
     make_config,
@@ -90,14 +90,14 @@ def measure(
         if len(arrivals) >= messages:
             done.set()
 
-    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2])}
     with open_session(make_config(port=port)) as session:
         sub = session.declare_subscriber(keys.result(CELL), on_sample)
         child = subprocess.Popen(
             [
                 sys.executable,
                 "-m",
-                "protocol.bench",
+                "touchpath.bench.protocol",
                 "--child",
                 "-n",
                 str(messages),

@@ -38,10 +38,10 @@ def run_bench(
     """Run the benchmark; returns the figures (see the module docstring)."""
     from scipy.spatial.transform import Rotation
 
-    from protocol.messages import Trajectory
-    from simulator.arm import dh_fk
-    from simulator.executor import HOME_Q, MujocoExecutor
-    from simulator.model import Primitive
+    from touchpath.protocol.messages import Trajectory
+    from touchpath.simulator.arm import dh_fk
+    from touchpath.simulator.executor import HOME_Q, MujocoExecutor
+    from touchpath.simulator.model import Primitive
 
     if not 0.0 < length_m <= 1.0:
         raise ValueError(f"length must be in (0, 1] m, got {length_m}")

@@ -4,9 +4,9 @@ protocol, a kinematic mock, a client, a hardware template and a conformance chec
 Start from ``bridge/template.py``; the contract is docs/protocol.md.
 """
 
-from bridge.client import ExecutorClient
-from bridge.executor import Executor
-from bridge.mock import Box, KinematicMockExecutor
-from bridge.node import ExecutorNode
+from touchpath.bridge.client import ExecutorClient
+from touchpath.bridge.executor import Executor
+from touchpath.bridge.mock import Box, KinematicMockExecutor
+from touchpath.bridge.node import ExecutorNode
 
 __all__ = ["Box", "Executor", "ExecutorClient", "ExecutorNode", "KinematicMockExecutor"]

@@ -13,7 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from protocol.messages import CheckReply, Trajectory
+from touchpath.protocol.messages import CheckReply, Trajectory
 
 SPEED_TOLERANCE = 1e-6
 """Relative slack on speed checks, so a path timed exactly at the limit passes."""

@@ -13,11 +13,11 @@ from typing import Any
 
 import zenoh
 
-from protocol import keys
-from protocol.codec import decode
-from protocol.errors import ProtocolError
-from protocol.liveliness import PeerWatcher, Presence
-from protocol.messages import (
+from touchpath.protocol import keys
+from touchpath.protocol.codec import decode
+from touchpath.protocol.errors import ProtocolError
+from touchpath.protocol.liveliness import PeerWatcher, Presence
+from touchpath.protocol.messages import (
     CheckReply,
     Command,
     CommandReply,
@@ -26,7 +26,7 @@ from protocol.messages import (
     Result,
     Trajectory,
 )
-from protocol.node import Inbox, Outbox, Sequencer, query_one, reliable_publisher
+from touchpath.protocol.node import Inbox, Outbox, Sequencer, query_one, reliable_publisher
 
 EXECUTOR_ROLE = "executor"
 PLANNER_ROLE = "planner"

@@ -32,11 +32,11 @@ from dataclasses import asdict, dataclass
 
 import zenoh
 
-from bridge.client import ExecutorClient
-from bridge.node import describe_executors
-from protocol import keys
-from protocol.messages import PROTOCOL_VERSION, ExecutorState, Trajectory
-from protocol.session import add_session_arguments, config_from_args, open_session
+from touchpath.bridge.client import ExecutorClient
+from touchpath.bridge.node import describe_executors
+from touchpath.protocol import keys
+from touchpath.protocol.messages import PROTOCOL_VERSION, ExecutorState, Trajectory
+from touchpath.protocol.session import add_session_arguments, config_from_args, open_session
 
 log = logging.getLogger(__name__)
 
@@ -325,7 +325,9 @@ def run(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``python -m bridge.conformance``."""
-    parser = argparse.ArgumentParser(prog="python -m bridge.conformance", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog="python -m touchpath.bridge.conformance", description=__doc__
+    )
     add_arguments(parser)
     return run(parser.parse_args(argv))
 

@@ -28,8 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from bridge.checks import SPEED_TOLERANCE, Failure
-from protocol.messages import Trajectory
+from touchpath.bridge.checks import SPEED_TOLERANCE, Failure
+from touchpath.protocol.messages import Trajectory
 
 __all__ = ["DEFAULT_ENVELOPE", "Envelope", "EnvelopeError", "add_envelope_arguments"]
 

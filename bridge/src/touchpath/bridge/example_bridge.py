@@ -19,12 +19,12 @@ from typing import Any
 
 import numpy as np
 
-import protocol.messages as pm
-from bridge.checks import first_failure
-from bridge.executor import Executor
-from bridge.fake_vendor import FakeVendorArm
-from bridge.serve import add_executor_arguments, serve_executor, setup_logging
-from protocol.rotations import absolute_rotation, quat_xyzw_to_matrix
+import touchpath.protocol.messages as pm
+from touchpath.bridge.checks import first_failure
+from touchpath.bridge.executor import Executor
+from touchpath.bridge.fake_vendor import FakeVendorArm
+from touchpath.bridge.serve import add_executor_arguments, serve_executor, setup_logging
+from touchpath.protocol.rotations import absolute_rotation, quat_xyzw_to_matrix
 
 POLL_S = 0.004  # read the sensor at the controller's 250 Hz
 WORKSPACE = ([-1.0, -1.0, 0.02], [1.0, 1.0, 1.2])  # TCP box, base frame, m: keep it tight
@@ -143,7 +143,7 @@ class ExampleBridge(Executor):
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m bridge.example_bridge")
+    parser = argparse.ArgumentParser(prog="python -m touchpath.bridge.example_bridge")
     add_executor_arguments(parser)  # watchdog, safety envelope, Zenoh session flags
     args = parser.parse_args(argv)
     setup_logging(args)

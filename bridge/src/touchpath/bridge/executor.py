@@ -11,7 +11,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 
-from protocol.messages import (
+from touchpath.protocol.messages import (
     CheckReply,
     Command,
     CommandReply,

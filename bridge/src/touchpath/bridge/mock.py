@@ -16,9 +16,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from bridge.checks import check_reply, first_failure
-from bridge.executor import Executor
-from protocol.messages import (
+from touchpath.bridge.checks import check_reply, first_failure
+from touchpath.bridge.executor import Executor
+from touchpath.protocol.messages import (
     CheckReply,
     Command,
     CommandReply,
@@ -30,7 +30,7 @@ from protocol.messages import (
     Result,
     Trajectory,
 )
-from protocol.rotations import absolute_rotation
+from touchpath.protocol.rotations import absolute_rotation
 
 SUBSTEP_M = 0.001
 """Longest TCP step between contact checks, m, so contact is found within 1 mm of the surface."""

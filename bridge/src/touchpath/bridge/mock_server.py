@@ -12,8 +12,8 @@ import logging
 import sys
 from collections.abc import Sequence
 
-from bridge.mock import Box, KinematicMockExecutor
-from bridge.serve import add_executor_arguments, serve_executor, setup_logging
+from touchpath.bridge.mock import Box, KinematicMockExecutor
+from touchpath.bridge.serve import add_executor_arguments, serve_executor, setup_logging
 
 log = logging.getLogger("touchpath.mock")
 
@@ -84,7 +84,9 @@ def run(args: argparse.Namespace) -> int:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``python -m bridge.mock_server``."""
-    parser = argparse.ArgumentParser(prog="python -m bridge.mock_server", description=__doc__)
+    parser = argparse.ArgumentParser(
+        prog="python -m touchpath.bridge.mock_server", description=__doc__
+    )
     add_arguments(parser)
     return run(parser.parse_args(argv))
 

@@ -30,20 +30,20 @@ from dataclasses import dataclass
 
 import zenoh
 
-from bridge.checks import check_reply
-from bridge.envelope import DEFAULT_ENVELOPE, Envelope
-from bridge.executor import Executor
-from protocol import keys
-from protocol.codec import encode
-from protocol.liveliness import SILENCE_TIMEOUT_S, PeerWatcher, Presence
-from protocol.messages import (
+from touchpath.bridge.checks import check_reply
+from touchpath.bridge.envelope import DEFAULT_ENVELOPE, Envelope
+from touchpath.bridge.executor import Executor
+from touchpath.protocol import keys
+from touchpath.protocol.codec import encode
+from touchpath.protocol.liveliness import SILENCE_TIMEOUT_S, PeerWatcher, Presence
+from touchpath.protocol.messages import (
     Command,
     CommandReply,
     Message,
     Result,
     Trajectory,
 )
-from protocol.node import (
+from touchpath.protocol.node import (
     Event,
     Inbox,
     Outbox,

@@ -14,11 +14,11 @@ import logging
 import sys
 from collections.abc import Callable
 
-from bridge.envelope import Envelope, EnvelopeError, add_envelope_arguments
-from bridge.executor import Executor
-from bridge.node import CellTakenError, ExecutorNode, require_free_cell
-from protocol.liveliness import SILENCE_TIMEOUT_S
-from protocol.session import (
+from touchpath.bridge.envelope import Envelope, EnvelopeError, add_envelope_arguments
+from touchpath.bridge.executor import Executor
+from touchpath.bridge.node import CellTakenError, ExecutorNode, require_free_cell
+from touchpath.protocol.liveliness import SILENCE_TIMEOUT_S
+from touchpath.protocol.session import (
     add_session_arguments,
     config_from_args,
     install_stop_handlers,

@@ -14,7 +14,7 @@ before your ``validate`` runs) and ``--secure DIR`` (mutual TLS and access contr
 cell's ``executor`` certificate from ``touchpath certs``)::
 
     import argparse
-    from bridge.serve import add_executor_arguments, serve_executor, setup_logging
+    from touchpath.bridge.serve import add_executor_arguments, serve_executor, setup_logging
 
     parser = argparse.ArgumentParser()
     add_executor_arguments(parser)
@@ -39,9 +39,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from bridge.checks import Failure, check_reply, first_failure
-from bridge.executor import Executor
-from protocol.messages import (
+from touchpath.bridge.checks import Failure, check_reply, first_failure
+from touchpath.bridge.executor import Executor
+from touchpath.protocol.messages import (
     CheckReply,
     Command,
     CommandReply,
@@ -52,7 +52,7 @@ from protocol.messages import (
     Result,
     Trajectory,
 )
-from protocol.rotations import absolute_rotation
+from touchpath.protocol.rotations import absolute_rotation
 
 CONTROL_PERIOD_S = 0.004
 """Period of the streaming loop; match your controller (e.g. 250 Hz)."""

@@ -29,8 +29,8 @@ from typing import Any
 
 import numpy as np
 
-from planner.contact import Contact
-from planner.params import MethodParams
+from touchpath.method.contact import Contact
+from touchpath.method.params import MethodParams
 
 __all__ = ["DEFAULT_SIZE_M", "auto_params", "geom_extent_m", "size_from_contacts"]
 

@@ -13,10 +13,10 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from planner.contact import Contact
-from planner.cost_kernel import CostFunction, build_cost
-from planner.errors import IKError, PlannerError
-from planner.params import MethodParams
+from touchpath.method.contact import Contact
+from touchpath.method.cost_kernel import CostFunction, build_cost
+from touchpath.method.errors import IKError, PlannerError
+from touchpath.method.params import MethodParams
 
 Array = NDArray[np.float64]
 IK = Callable[[Array], Array]

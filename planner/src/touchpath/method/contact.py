@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from planner.errors import PlannerError
+from touchpath.method.errors import PlannerError
 
 __all__ = ["Contact", "contacts_from_json", "contacts_to_json"]
 

@@ -12,16 +12,16 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from planner.baseline import IK, build_baseline_cost
-from planner.contact import Contact
-from planner.cost_jit import JitCost, build_jit_cost
-from planner.cost_kernel import CostFunction, build_cost
-from planner.errors import PlannerError
-from planner.guards import guard_penalty, no_guards
-from planner.insertion import decide_insertion, insert_control_point
-from planner.optimizer import Optimizer, initial_simplex, make_optimizer
-from planner.optimizer_jit import JitNelderMead
-from planner.params import MethodParams
+from touchpath.method.baseline import IK, build_baseline_cost
+from touchpath.method.contact import Contact
+from touchpath.method.cost_jit import JitCost, build_jit_cost
+from touchpath.method.cost_kernel import CostFunction, build_cost
+from touchpath.method.errors import PlannerError
+from touchpath.method.guards import guard_penalty, no_guards
+from touchpath.method.insertion import decide_insertion, insert_control_point
+from touchpath.method.optimizer import Optimizer, initial_simplex, make_optimizer
+from touchpath.method.optimizer_jit import JitNelderMead
+from touchpath.method.params import MethodParams
 
 Array = NDArray[np.float64]
 Method = Literal["proposed", "baseline"]

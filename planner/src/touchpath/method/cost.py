@@ -24,9 +24,14 @@ from numpy.typing import NDArray
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
-from planner.contact import Contact
-from planner.cost_kernel import AXIS_UNDEFINED_BELOW_RAD, WRENCH_EPS, CostFunction, build_cost
-from planner.params import MethodParams
+from touchpath.method.contact import Contact
+from touchpath.method.cost_kernel import (
+    AXIS_UNDEFINED_BELOW_RAD,
+    WRENCH_EPS,
+    CostFunction,
+    build_cost,
+)
+from touchpath.method.params import MethodParams
 
 Array = NDArray[np.float64]
 

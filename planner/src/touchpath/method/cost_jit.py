@@ -48,16 +48,16 @@ from numba import types
 from numba.extending import intrinsic
 from numpy.typing import NDArray
 
-from planner import jit_target
-from planner.contact import Contact
-from planner.cost_kernel import (
+from touchpath.method import jit_target
+from touchpath.method.contact import Contact
+from touchpath.method.cost_kernel import (
     AXIS_UNDEFINED_BELOW_RAD,
     WRENCH_EPS,
     PathCoordinates,
     rotvec_to_quat,
 )
-from planner.errors import PlannerError
-from planner.params import MethodParams
+from touchpath.method.errors import PlannerError
+from touchpath.method.params import MethodParams
 
 Array = NDArray[np.float64]
 

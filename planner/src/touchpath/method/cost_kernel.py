@@ -24,10 +24,10 @@ from collections.abc import Callable, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from planner.contact import Contact
-from planner.errors import PlannerError
-from planner.params import MethodParams
-from planner.spline import basis
+from touchpath.method.contact import Contact
+from touchpath.method.errors import PlannerError
+from touchpath.method.params import MethodParams
+from touchpath.method.spline import basis
 
 Array = NDArray[np.float64]
 

@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from planner.errors import IKError, PlannerError
+from touchpath.method.errors import IKError, PlannerError
 
 Array = NDArray[np.float64]
 

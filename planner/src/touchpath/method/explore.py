@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from planner.contact import Contact
+from touchpath.method.contact import Contact
 
 Array = NDArray[np.float64]
 
@@ -166,7 +166,7 @@ this there (m)."""
 def moved_near(X_old: Array, X_new: Array, position: Array, n_samples: int = 201) -> float:
     """How far (m) the path moved from X_old (N, 6) to X_new (N', 6) at the sample of X_new
     nearest ``position`` (3,): positions at equal path parameter u."""
-    from planner.spline import basis
+    from touchpath.method.spline import basis
 
     P_new = basis(X_new.shape[0], n_samples) @ np.asarray(X_new, dtype=float)[:, :3]
     P_old = basis(X_old.shape[0], n_samples) @ np.asarray(X_old, dtype=float)[:, :3]
@@ -177,7 +177,7 @@ def moved_near(X_old: Array, X_new: Array, position: Array, n_samples: int = 201
 def segment_of(X: Array, position: Array, n_samples: int = 201) -> int:
     """Index i of the spline segment (between control points i and i + 1 of X (N, 6)) whose
     stretch of the path passes nearest ``position`` (3,), m."""
-    from planner.spline import basis
+    from touchpath.method.spline import basis
 
     n = X.shape[0]
     P = basis(n, n_samples) @ np.asarray(X, dtype=float)[:, :3]  # (n_samples, 3)

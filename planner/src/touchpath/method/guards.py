@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from planner.cost_jit import _G_COLS, GUARD_AVOID, GUARD_FLOOR, GUARD_REACH
-from planner.errors import PlannerError
+from touchpath.method.cost_jit import _G_COLS, GUARD_AVOID, GUARD_FLOOR, GUARD_REACH
+from touchpath.method.errors import PlannerError
 
 Array = NDArray[np.float64]
 

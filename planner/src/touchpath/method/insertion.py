@@ -20,10 +20,10 @@ from typing import Literal, NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from planner.contact import Contact
-from planner.cost import WRENCH_EPS, g1_position
-from planner.params import MethodParams
-from planner.spline import tangent_at_knots
+from touchpath.method.contact import Contact
+from touchpath.method.cost import WRENCH_EPS, g1_position
+from touchpath.method.params import MethodParams
+from touchpath.method.spline import tangent_at_knots
 
 Array = NDArray[np.float64]
 

@@ -19,10 +19,10 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
-from planner.dh_ik import DHArm
-from planner.errors import IKError, PlannerError
-from planner.loop import Infeasible
-from planner.spline import basis
+from touchpath.method.dh_ik import DHArm
+from touchpath.method.errors import IKError, PlannerError
+from touchpath.method.loop import Infeasible
+from touchpath.method.spline import basis
 
 Array = NDArray[np.float64]
 

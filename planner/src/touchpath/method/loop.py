@@ -25,11 +25,11 @@ from typing import Any, Literal, NamedTuple, Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from planner.baseline import IK
-from planner.contact import Contact, contacts_from_json, contacts_to_json
-from planner.correction import METHODS, CorrectionReport, correct
-from planner.errors import PlannerError
-from planner.explore import (
+from touchpath.method.baseline import IK
+from touchpath.method.contact import Contact, contacts_from_json, contacts_to_json
+from touchpath.method.correction import METHODS, CorrectionReport, correct
+from touchpath.method.errors import PlannerError
+from touchpath.method.explore import (
     MAX_MODE,
     MIN_TURN_RAD,
     SIMILAR_COS,
@@ -42,9 +42,9 @@ from planner.explore import (
     segment_of,
     should_reverse,
 )
-from planner.guards import AvoidSet
-from planner.optimizer import Optimizer
-from planner.params import MethodParams
+from touchpath.method.guards import AvoidSet
+from touchpath.method.optimizer import Optimizer
+from touchpath.method.params import MethodParams
 
 Array = NDArray[np.float64]
 Status = Literal["running", "reached", "gave_up", "failed"]

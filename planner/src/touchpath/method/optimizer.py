@@ -26,8 +26,8 @@ import numpy as np
 import scipy.optimize
 from numpy.typing import NDArray
 
-from planner.errors import PlannerError
-from planner.params import MethodParams
+from touchpath.method.errors import PlannerError
+from touchpath.method.params import MethodParams
 
 Array = NDArray[np.float64]
 
@@ -221,7 +221,7 @@ def make_optimizer(params: MethodParams) -> Optimizer:
     """The optimiser ``params.optimizer`` names: "jit" (the default,
     :class:`planner.optimizer_jit.JitNelderMead`), "scipy" or "lean"."""
     if params.optimizer == "jit":
-        from planner.optimizer_jit import JitNelderMead  # imports this module
+        from touchpath.method.optimizer_jit import JitNelderMead  # imports this module
 
         return JitNelderMead()
     return LeanNelderMead() if params.optimizer == "lean" else ScipyNelderMead()

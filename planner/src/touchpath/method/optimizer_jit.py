@@ -39,9 +39,9 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from planner import cost_jit
-from planner.cost_jit import JitCost
-from planner.optimizer import LeanNelderMead, OptimResult
+from touchpath.method import cost_jit
+from touchpath.method.cost_jit import JitCost
+from touchpath.method.optimizer import LeanNelderMead, OptimResult
 
 Array = NDArray[np.float64]
 

@@ -18,7 +18,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any, Literal
 
-from planner.errors import PlannerError
+from touchpath.method.errors import PlannerError
 
 __all__ = ["AUTO", "PRESETS", "MethodParams", "preset", "preset_names"]
 
@@ -158,7 +158,7 @@ def preset(name: str, **overrides: Any) -> MethodParams:
     """Preset ``name`` with optional field overrides (``auto`` at the default object size;
     a job derives it from the task's held object, planner.job.task_params)."""
     if name == AUTO:
-        from planner.auto_params import auto_params
+        from touchpath.method.auto_params import auto_params
 
         return auto_params(None, **overrides)
     try:

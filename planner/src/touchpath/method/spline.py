@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.interpolate import CubicSpline
 
-from planner.errors import PlannerError
+from touchpath.method.errors import PlannerError
 
 Array = NDArray[np.float64]
 

@@ -19,8 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from planner.optimizer import LeanNelderMead, Optimizer, OptimResult, ScipyNelderMead
-from planner.spline import basis
+from touchpath.method.optimizer import LeanNelderMead, Optimizer, OptimResult, ScipyNelderMead
+from touchpath.method.spline import basis
 
 Array = NDArray[np.float64]
 
@@ -51,7 +51,7 @@ class Workspace:
     def guard_rows(self) -> Array:
         """The workspace as compiled-objective guards (planner.guards): reach and floor, shrunk
         by the margin, ``PENALTY_PER_M`` per metre of violation per evaluation pose."""
-        from planner.guards import floor_row, reach_row
+        from touchpath.method.guards import floor_row, reach_row
 
         return np.vstack(
             [
@@ -87,7 +87,7 @@ class WorkspaceGuard:
     @property
     def compiled_objective(self) -> bool:
         """Whether the inner optimiser runs the compiled objective (planner.correction asks)."""
-        from planner.optimizer_jit import JitNelderMead
+        from touchpath.method.optimizer_jit import JitNelderMead
 
         return isinstance(self.inner, JitNelderMead)
 

@@ -25,26 +25,26 @@ from typing import Any
 
 import zenoh
 
-from protocol import keys
-from protocol.codec import decode, encode
-from protocol.errors import ProtocolError
-from protocol.liveliness import PeerWatcher
-from protocol.messages import JobEvent, JobReply, JobRequest
-from protocol.session import (
-    add_session_arguments,
-    config_from_args,
-    open_session,
-    secure_expects_peer,
-    secure_problem,
-)
-from scenes.task import TaskError, TaskSpec, load_task
-from touchpath.cli import (
+from touchpath.cli.main import (
     non_negative_float,
     non_negative_int,
     one_line,
     positive_float,
     positive_int,
 )
+from touchpath.protocol import keys
+from touchpath.protocol.codec import decode, encode
+from touchpath.protocol.errors import ProtocolError
+from touchpath.protocol.liveliness import PeerWatcher
+from touchpath.protocol.messages import JobEvent, JobReply, JobRequest
+from touchpath.protocol.session import (
+    add_session_arguments,
+    config_from_args,
+    open_session,
+    secure_expects_peer,
+    secure_problem,
+)
+from touchpath.scenes.task import TaskError, TaskSpec, load_task
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_REQUEST, EXIT_NO_PEER, EXIT_PLANNER_LOST = 0, 1, 2, 3, 4
 PRESENCE_TIMEOUT_S = 1.8

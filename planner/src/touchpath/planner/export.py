@@ -30,9 +30,9 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
-from planner.spline import sample_for_execution
-from planner.store import RunRow, RunStore, StoreError, default_store_path
-from scenes.task import TaskError, load_task
+from touchpath.method.spline import sample_for_execution
+from touchpath.planner.store import RunRow, RunStore, StoreError, default_store_path
+from touchpath.scenes.task import TaskError, load_task
 
 Array = NDArray[np.float64]
 What = Literal["control-points", "dense", "joints"]

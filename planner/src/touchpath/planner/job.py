@@ -17,26 +17,26 @@ from typing import Any
 
 import numpy as np
 
-from planner.auto_params import auto_params, geom_extent_m, size_from_contacts
-from planner.contact import Contact
-from planner.dh_ik import DHArm, PathIK
-from planner.errors import PlannerError
-from planner.kinematic_check import KinematicCheck
-from planner.loop import Checker, Infeasible, LoopEvent, LoopState, run_correction_loop
-from planner.optimizer import make_optimizer
-from planner.params import AUTO, MethodParams, preset
-from planner.remote import (
+from touchpath.method.auto_params import auto_params, geom_extent_m, size_from_contacts
+from touchpath.method.contact import Contact
+from touchpath.method.dh_ik import DHArm, PathIK
+from touchpath.method.errors import PlannerError
+from touchpath.method.kinematic_check import KinematicCheck
+from touchpath.method.loop import Checker, Infeasible, LoopEvent, LoopState, run_correction_loop
+from touchpath.method.optimizer import make_optimizer
+from touchpath.method.params import AUTO, MethodParams, preset
+from touchpath.method.spline import path_length
+from touchpath.method.workspace import Workspace, WorkspaceGuard
+from touchpath.planner.remote import (
     ExecutorLink,
     ExecutorRefusedError,
     RemoteFollower,
     RunStoppedError,
     SceneSetup,
 )
-from planner.spline import path_length
-from planner.store import RunStore
-from planner.workspace import Workspace, WorkspaceGuard
-from protocol.messages import JobEvent, JobRequest
-from scenes.task import TaskError, TaskSpec, load_task
+from touchpath.planner.store import RunStore
+from touchpath.protocol.messages import JobEvent, JobRequest
+from touchpath.scenes.task import TaskError, TaskSpec, load_task
 
 log = logging.getLogger(__name__)
 

@@ -7,8 +7,15 @@ executor node does, so the same job code (``planner.job``) runs unchanged.
 
 from __future__ import annotations
 
-from bridge.executor import Executor
-from protocol.messages import CheckReply, Command, CommandReply, ExecutorInfo, Result, Trajectory
+from touchpath.bridge.executor import Executor
+from touchpath.protocol.messages import (
+    CheckReply,
+    Command,
+    CommandReply,
+    ExecutorInfo,
+    Result,
+    Trajectory,
+)
 
 
 class LocalLink:

@@ -29,12 +29,17 @@ import uuid
 from pathlib import Path
 from typing import Any
 
-from planner.export import ExportError, RunPath, load_stored_path
-from planner.remote import ExecutorRefusedError, RemoteFollower, RunStoppedError, SceneSetup
-from planner.store import RunStore
-from planner.zlink import ZenohExecutorLink
-from protocol.liveliness import Presence
-from protocol.session import (
+from touchpath.planner.export import ExportError, RunPath, load_stored_path
+from touchpath.planner.remote import (
+    ExecutorRefusedError,
+    RemoteFollower,
+    RunStoppedError,
+    SceneSetup,
+)
+from touchpath.planner.store import RunStore
+from touchpath.planner.zlink import ZenohExecutorLink
+from touchpath.protocol.liveliness import Presence
+from touchpath.protocol.session import (
     add_session_arguments,
     config_from_args,
     install_stop_handlers,

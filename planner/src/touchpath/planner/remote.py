@@ -29,12 +29,19 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import NDArray
 
-from planner.contact import Contact
-from planner.errors import PlannerError
-from planner.loop import FollowOutcome, Infeasible
-from planner.spline import sample_for_execution
-from planner.store import RunStore
-from protocol.messages import CheckReply, Command, CommandReply, ExecutorInfo, Result, Trajectory
+from touchpath.method.contact import Contact
+from touchpath.method.errors import PlannerError
+from touchpath.method.loop import FollowOutcome, Infeasible
+from touchpath.method.spline import sample_for_execution
+from touchpath.planner.store import RunStore
+from touchpath.protocol.messages import (
+    CheckReply,
+    Command,
+    CommandReply,
+    ExecutorInfo,
+    Result,
+    Trajectory,
+)
 
 Array = NDArray[np.float64]
 

@@ -27,8 +27,8 @@ matplotlib.use("Agg")  # headless: reports are written on servers without a disp
 import matplotlib.pyplot as plt
 import numpy as np
 
-from planner.spline import evaluate
-from planner.store import RunStore, StoreError, default_store_path
+from touchpath.method.spline import evaluate
+from touchpath.planner.store import RunStore, StoreError, default_store_path
 
 Array = np.ndarray
 
@@ -135,8 +135,8 @@ def snapshot(
     task: str, final_X: Array, results: list[dict[str, Any]], seed: int, out: Path
 ) -> Path:
     """Render the scene with the final path and contacts (needs the simulator extra)."""
-    from scenes.task import load_task
-    from simulator.render import render_scene
+    from touchpath.scenes.task import load_task
+    from touchpath.simulator.render import render_scene
 
     pts, forces = _contacts(results)
     contacts = [(p, f) for p, f in zip(pts, forces, strict=True)]

@@ -7,8 +7,8 @@ import json
 import time
 from pathlib import Path
 
-from planner.store import RunStore, StoreError, default_store_path
-from touchpath.cli import positive_int
+from touchpath.cli.main import positive_int
+from touchpath.planner.store import RunStore, StoreError, default_store_path
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -30,17 +30,18 @@ from typing import Any
 
 import zenoh
 
-from planner.client import check_task_values
-from planner.job import JobContext, job_noise, run_job, validate_request
-from planner.remote import ExecutorLink
-from planner.store import RunStore, StoreError, default_store_path
-from planner.warmup import warm_up
-from planner.zlink import ZenohExecutorLink
-from protocol import keys
-from protocol.liveliness import Presence
-from protocol.messages import JobEvent, JobReply, JobRequest
-from protocol.node import Inbox, Sequencer, reliable_put, reply
-from protocol.session import (
+from touchpath.cli.main import one_line
+from touchpath.planner.client import check_task_values
+from touchpath.planner.job import JobContext, job_noise, run_job, validate_request
+from touchpath.planner.remote import ExecutorLink
+from touchpath.planner.store import RunStore, StoreError, default_store_path
+from touchpath.planner.warmup import warm_up
+from touchpath.planner.zlink import ZenohExecutorLink
+from touchpath.protocol import keys
+from touchpath.protocol.liveliness import Presence
+from touchpath.protocol.messages import JobEvent, JobReply, JobRequest
+from touchpath.protocol.node import Inbox, Sequencer, reliable_put, reply
+from touchpath.protocol.session import (
     add_session_arguments,
     config_from_args,
     install_stop_handlers,
@@ -48,7 +49,6 @@ from protocol.session import (
     secure_expects_peer,
     secure_problem,
 )
-from touchpath.cli import one_line
 
 log = logging.getLogger("touchpath.planner")
 

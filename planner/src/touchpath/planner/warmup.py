@@ -25,13 +25,13 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from planner import jit_target
-from planner.contact import Contact
-from planner.correction import correct
-from planner.optimizer import make_optimizer
-from planner.optimizer_jit import jit_compile_stats
-from planner.params import preset
-from planner.workspace import Workspace, WorkspaceGuard
+from touchpath.method import jit_target
+from touchpath.method.contact import Contact
+from touchpath.method.correction import correct
+from touchpath.method.optimizer import make_optimizer
+from touchpath.method.optimizer_jit import jit_compile_stats
+from touchpath.method.params import preset
+from touchpath.method.workspace import Workspace, WorkspaceGuard
 
 __all__ = ["WarmUp", "warm_up"]
 
@@ -91,7 +91,7 @@ def warm_up(preset_name: str = "part_extraction") -> WarmUp:
 
 def main() -> int:
     """``python -m planner.warmup``: warm numba's cache (the Docker build runs this)."""
-    parser = argparse.ArgumentParser(prog="python -m planner.warmup", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m touchpath.planner.warmup", description=__doc__)
     parser.add_argument("--preset", default="part_extraction", help="Table 1 preset")
     args = parser.parse_args()
     print(json.dumps(asdict(warm_up(args.preset))), flush=True)

@@ -24,13 +24,26 @@ from collections import OrderedDict
 
 import zenoh
 
-from planner.remote import ExecutorConflictError
-from protocol import keys
-from protocol.codec import decode
-from protocol.errors import ProtocolError
-from protocol.liveliness import PeerWatcher
-from protocol.messages import CheckReply, Command, CommandReply, ExecutorInfo, Result, Trajectory
-from protocol.node import Outbox, Sequencer, describe_executors, query_one, reliable_publisher
+from touchpath.planner.remote import ExecutorConflictError
+from touchpath.protocol import keys
+from touchpath.protocol.codec import decode
+from touchpath.protocol.errors import ProtocolError
+from touchpath.protocol.liveliness import PeerWatcher
+from touchpath.protocol.messages import (
+    CheckReply,
+    Command,
+    CommandReply,
+    ExecutorInfo,
+    Result,
+    Trajectory,
+)
+from touchpath.protocol.node import (
+    Outbox,
+    Sequencer,
+    describe_executors,
+    query_one,
+    reliable_publisher,
+)
 
 log = logging.getLogger(__name__)
 

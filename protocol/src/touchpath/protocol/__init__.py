@@ -4,10 +4,10 @@ A hardware-bridge author needs only this package (zenoh, msgpack, pydantic, nump
 contract itself is written out in docs/protocol.md.
 """
 
-from protocol import keys
-from protocol.codec import HEADER_FIELDS, MAX_PAYLOAD_BYTES, decode, encode, from_map
-from protocol.errors import DecodeError, ProtocolError, ValidationError, VersionError
-from protocol.messages import (
+from touchpath.protocol import keys
+from touchpath.protocol.codec import HEADER_FIELDS, MAX_PAYLOAD_BYTES, decode, encode, from_map
+from touchpath.protocol.errors import DecodeError, ProtocolError, ValidationError, VersionError
+from touchpath.protocol.messages import (
     MESSAGE_BY_KIND,
     MESSAGE_TYPES,
     PROTOCOL_VERSION,

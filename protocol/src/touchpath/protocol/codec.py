@@ -13,8 +13,8 @@ from typing import Any, TypeVar, overload
 import msgpack
 import pydantic
 
-from protocol.errors import DecodeError, ProtocolError, ValidationError, VersionError
-from protocol.messages import MESSAGE_BY_KIND, PROTOCOL_VERSION, Message
+from touchpath.protocol.errors import DecodeError, ProtocolError, ValidationError, VersionError
+from touchpath.protocol.messages import MESSAGE_BY_KIND, PROTOCOL_VERSION, Message
 
 MAX_PAYLOAD_BYTES = 4 * 1024 * 1024
 """Largest payload accepted (4 MiB), checked before parsing so a huge blob costs nothing.

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from protocol.messages import (
+from touchpath.protocol.messages import (
     CheckReply,
     Command,
     CommandReply,

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import re
 
-from protocol.errors import ProtocolError
+from touchpath.protocol.errors import ProtocolError
 
 ROOT = "touchpath"
 DEFAULT_CELL = "cell1"

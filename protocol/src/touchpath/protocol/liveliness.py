@@ -21,11 +21,11 @@ from typing import Literal
 
 import zenoh
 
-from protocol import keys
-from protocol.codec import decode, encode
-from protocol.errors import ProtocolError
-from protocol.messages import Heartbeat
-from protocol.node import Sequencer, stream_publisher
+from touchpath.protocol import keys
+from touchpath.protocol.codec import decode, encode
+from touchpath.protocol.errors import ProtocolError
+from touchpath.protocol.messages import Heartbeat
+from touchpath.protocol.node import Sequencer, stream_publisher
 
 log = logging.getLogger(__name__)
 

@@ -17,10 +17,10 @@ from typing import Any
 
 import zenoh
 
-from protocol import keys
-from protocol.codec import decode, encode
-from protocol.errors import ProtocolError
-from protocol.messages import ExecutorInfo, Message
+from touchpath.protocol import keys
+from touchpath.protocol.codec import decode, encode
+from touchpath.protocol.errors import ProtocolError
+from touchpath.protocol.messages import ExecutorInfo, Message
 
 log = logging.getLogger(__name__)
 

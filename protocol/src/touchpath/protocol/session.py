@@ -28,8 +28,8 @@ from types import FrameType
 
 import zenoh
 
-from protocol import keys
-from protocol.codec import MAX_PAYLOAD_BYTES
+from touchpath.protocol import keys
+from touchpath.protocol.codec import MAX_PAYLOAD_BYTES
 
 log = logging.getLogger(__name__)
 
@@ -184,7 +184,7 @@ def config_from_args(args: argparse.Namespace, *, hub: bool | None = None) -> ze
     keys.validate_name(args.cell)
     secure_dir = getattr(args, "secure", None)
     if secure_dir is not None:
-        from protocol.secure import SecureError, secure_config
+        from touchpath.protocol.secure import SecureError, secure_config
 
         if args.zenoh_config is not None:
             raise SecureError(
@@ -223,7 +223,7 @@ def secure_expects_peer(args: argparse.Namespace, *, always: bool = False) -> bo
         return False
     if always or args.connect:
         return True
-    from protocol.secure import hub_taken
+    from touchpath.protocol.secure import hub_taken
 
     return hub_taken(hub_port(args))
 
@@ -236,6 +236,6 @@ def secure_problem(
     not make ``zenoh.open`` fail; this waits up to 2 s for a link and then says which."""
     if not expect_peer:
         return None
-    from protocol.secure import connection_problem
+    from touchpath.protocol.secure import connection_problem
 
     return connection_problem(session, args.secure, hub_port(args), expect_peer=True)

@@ -4,6 +4,6 @@ Light on purpose (pydantic, numpy, stdlib): a protocol-only install can import i
 ``scenes/README.md`` for each scene's geometry and ``scenes.task`` for the file format.
 """
 
-from scenes.task import TaskError, TaskSpec, list_scenes, load_task, scene_xml_path
+from touchpath.scenes.task import TaskError, TaskSpec, list_scenes, load_task, scene_xml_path
 
 __all__ = ["TaskError", "TaskSpec", "list_scenes", "load_task", "scene_xml_path"]

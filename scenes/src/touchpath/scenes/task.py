@@ -16,7 +16,7 @@ import ``scenes`` without MuJoCo or SciPy.
 
 Use::
 
-    from scenes.task import load_task, list_scenes, scene_xml_path
+    from touchpath.scenes.task import load_task, list_scenes, scene_xml_path
     task = load_task("part_extraction")          # or a path to a task.json
     xml = scene_xml_path(task)                   # scenes/part_extraction/scene.xml
 """

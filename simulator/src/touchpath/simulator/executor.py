@@ -29,8 +29,8 @@ from typing import Any, Literal, NamedTuple
 
 import numpy as np
 
-from bridge.executor import Executor
-from protocol.messages import (
+from touchpath.bridge.executor import Executor
+from touchpath.protocol.messages import (
     CheckReply,
     Command,
     CommandReply,
@@ -42,18 +42,23 @@ from protocol.messages import (
     Trajectory,
     WorkspaceLimits,
 )
-from simulator.arm import DOF, PAPER_ARM, ArmSpec, get_arm
-from simulator.follow import follow, retrace, tick_references
-from simulator.ik import IKSolver
-from simulator.model import ArmModel, build_model
-from simulator.pose import (
+from touchpath.simulator.arm import DOF, PAPER_ARM, ArmSpec, get_arm
+from touchpath.simulator.follow import follow, retrace, tick_references
+from touchpath.simulator.ik import IKSolver
+from touchpath.simulator.model import ArmModel, build_model
+from touchpath.simulator.pose import (
     absolute_rotations,
     quat_xyzw_to_matrix,
     relative_rotvec,
     rotation_error,
 )
-from simulator.sim import ArmSim
-from simulator.validate import STOPPED_KIND, Verdict, jacobian_margins, validate_trajectory
+from touchpath.simulator.sim import ArmSim
+from touchpath.simulator.validate import (
+    STOPPED_KIND,
+    Verdict,
+    jacobian_margins,
+    validate_trajectory,
+)
 
 __all__ = [
     "DEFAULT_WORKSPACE",
@@ -178,7 +183,7 @@ class MujocoExecutor(Executor):
     def _load(self, scene: str | None, seed: int, noise_sigma: float | None) -> None:
         task = None
         if scene is not None:
-            from scenes.task import load_task  # scenes is light; imported where needed
+            from touchpath.scenes.task import load_task  # scenes is light; imported where needed
 
             task = load_task(scene)
         sigma = noise_sigma if noise_sigma is not None else (task.noise_sigma if task else 0.0)
@@ -216,7 +221,7 @@ class MujocoExecutor(Executor):
         of the start pose from the ready pose and from random restarts, those from which the
         whole taught path solves on one branch, the one farthest from a singularity along it
         (the smallest Jacobian singular value largest); else the one that gets furthest."""
-        from simulator.scene_dynamics import spline_poses
+        from touchpath.simulator.scene_dynamics import spline_poses
 
         R_ref = quat_xyzw_to_matrix(np.asarray(task.reference_quat_xyzw))
         path = spline_poses(task.control_points, 60)  # (60, 6)

@@ -21,10 +21,10 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from simulator.arm import DOF, JOINT_VEL_LIMITS
-from simulator.ik import STOPPED, IKSolver
-from simulator.pose import absolute_rotations
-from simulator.sim import ArmSim
+from touchpath.simulator.arm import DOF, JOINT_VEL_LIMITS
+from touchpath.simulator.ik import STOPPED, IKSolver
+from touchpath.simulator.pose import absolute_rotations
+from touchpath.simulator.sim import ArmSim
 
 __all__ = [
     "FollowOutcome",

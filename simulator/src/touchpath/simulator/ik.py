@@ -21,9 +21,9 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from simulator.arm import DOF
-from simulator.model import ArmModel
-from simulator.pose import rotation_error
+from touchpath.simulator.arm import DOF
+from touchpath.simulator.model import ArmModel
+from touchpath.simulator.pose import rotation_error
 
 __all__ = ["STOPPED", "IKResult", "IKSolver", "PathIKResult"]
 

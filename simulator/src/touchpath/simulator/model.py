@@ -24,7 +24,7 @@ from typing import Any, NamedTuple, Protocol
 import mujoco
 import numpy as np
 
-from simulator.arm import DOF, JOINT_NAMES, PAPER_ARM, ArmSpec, add_arm
+from touchpath.simulator.arm import DOF, JOINT_NAMES, PAPER_ARM, ArmSpec, add_arm
 
 __all__ = [
     "HELD_FRICTION",
@@ -159,9 +159,9 @@ def _base_spec() -> mujoco.MjSpec:
 
 def _scene_hooks() -> Any:
     try:
-        return importlib.import_module("simulator.scene_dynamics")
+        return importlib.import_module("touchpath.simulator.scene_dynamics")
     except ModuleNotFoundError as exc:
-        if exc.name == "simulator.scene_dynamics":
+        if exc.name == "touchpath.simulator.scene_dynamics":
             return None
         raise
 

@@ -38,7 +38,7 @@ import mujoco  # imported after choosing the GL backend above
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from scenes.task import TaskSpec, load_task
+from touchpath.scenes.task import TaskSpec, load_task
 
 __all__ = ["CAMERAS", "Camera", "render_image", "render_scene", "scene_model", "write_png"]
 
@@ -95,8 +95,8 @@ def _abs_rotations(task: TaskSpec, poses: np.ndarray) -> np.ndarray:
 def _posed_arm(task: TaskSpec, seed: int) -> tuple[mujoco.MjModel, mujoco.MjData] | None:
     """The arm model at the start pose, or None when the arm or its IK is unavailable."""
     try:
-        from simulator.ik import IKSolver
-        from simulator.model import build_model
+        from touchpath.simulator.ik import IKSolver
+        from touchpath.simulator.model import build_model
     except ImportError:
         return None
     arm = build_model(task, seed)
@@ -112,7 +112,7 @@ def _posed_arm(task: TaskSpec, seed: int) -> tuple[mujoco.MjModel, mujoco.MjData
 
 
 def _object_only(task: TaskSpec, seed: int) -> tuple[mujoco.MjModel, mujoco.MjData]:
-    from simulator.scene_dynamics import build_sweep_model
+    from touchpath.simulator.scene_dynamics import build_sweep_model
 
     model, adr = build_sweep_model(task, seed)
     data = mujoco.MjData(model)

@@ -54,7 +54,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _read_path_json(path: Path) -> tuple[np.ndarray | None, list[Any]]:
-    from simulator.scene_dynamics import spline_poses
+    from touchpath.simulator.scene_dynamics import spline_poses
 
     raw = json.loads(path.read_text())
     if isinstance(raw, list):
@@ -85,7 +85,7 @@ def _viewer(task: Any, seed: int, moved: bool) -> int:
         return 2
     import mujoco.viewer
 
-    from simulator.render import scene_model
+    from touchpath.simulator.render import scene_model
 
     model, data = scene_model(task, seed, moved=moved)
     try:
@@ -99,7 +99,7 @@ def _viewer(task: Any, seed: int, moved: bool) -> int:
 
 def run(args: argparse.Namespace) -> int:
     """Render or view; returns 0 on success, 2 on a usage or input error."""
-    from scenes.task import TaskError, load_task
+    from touchpath.scenes.task import TaskError, load_task
 
     try:
         task = load_task(args.scene)
@@ -112,8 +112,8 @@ def run(args: argparse.Namespace) -> int:
         print("touchpath render: --out FILE.png is required (or --viewer)", file=sys.stderr)
         return 2
 
-    from simulator.render import render_scene
-    from simulator.scene_dynamics import spline_poses
+    from touchpath.simulator.render import render_scene
+    from touchpath.simulator.scene_dynamics import spline_poses
 
     poses: np.ndarray | None = None
     contacts: list[Any] = []

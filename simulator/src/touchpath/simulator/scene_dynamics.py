@@ -36,7 +36,7 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
-from scenes.task import TaskSpec
+from touchpath.scenes.task import TaskSpec
 
 __all__ = [
     "SceneDynamics",

@@ -23,7 +23,7 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 
-from simulator.model import ArmModel
+from touchpath.simulator.model import ArmModel
 
 __all__ = ["WrenchSensor"]
 

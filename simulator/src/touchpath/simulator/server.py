@@ -18,8 +18,8 @@ import argparse
 import logging
 import sys
 
-from bridge.executor import Executor
-from bridge.serve import add_executor_arguments, serve_executor, setup_logging
+from touchpath.bridge.executor import Executor
+from touchpath.bridge.serve import add_executor_arguments, serve_executor, setup_logging
 
 __all__ = ["add_arguments", "run"]
 
@@ -69,7 +69,7 @@ def run(args: argparse.Namespace) -> int:
         print(f"touchpath sim: --noise must be >= 0, got {args.noise}", file=sys.stderr)
         return 2
     if args.scene is not None:
-        from scenes.task import TaskError, load_task  # light: pydantic only
+        from touchpath.scenes.task import TaskError, load_task  # light: pydantic only
 
         try:
             load_task(args.scene)  # a bad scene is refused before anything goes on the bus
@@ -82,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
         # Called once the cell is known to be free: a second simulator on a cell is refused
         # before it spends a second on MuJoCo. Heavy imports here, so `touchpath sim --help`
         # stays quick.
-        from simulator.executor import MujocoExecutor
+        from touchpath.simulator.executor import MujocoExecutor
 
         built.append(
             MujocoExecutor(

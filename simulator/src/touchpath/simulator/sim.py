@@ -10,9 +10,9 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from simulator.arm import DOF
-from simulator.model import TIMESTEP_S, ArmModel
-from simulator.sensing import WrenchSensor
+from touchpath.simulator.arm import DOF
+from touchpath.simulator.model import TIMESTEP_S, ArmModel
+from touchpath.simulator.sensing import WrenchSensor
 
 __all__ = ["ArmSim"]
 

@@ -19,16 +19,16 @@ from typing import NamedTuple
 
 import numpy as np
 
-from protocol.messages import Trajectory
-from simulator.follow import (
+from touchpath.protocol.messages import Trajectory
+from touchpath.simulator.follow import (
     JointPlan,
     check_joint_speed,
     check_tcp_speed,
     plan_joints,
     slow_for_joint_limits,
 )
-from simulator.ik import STOPPED, IKSolver
-from simulator.pose import quat_xyzw_to_matrix
+from touchpath.simulator.ik import STOPPED, IKSolver
+from touchpath.simulator.pose import quat_xyzw_to_matrix
 
 __all__ = ["SINGULAR_BELOW", "STOPPED_KIND", "Verdict", "jacobian_margins", "validate_trajectory"]
 

@@ -1,0 +1,1 @@
+"""The ``touchpath`` console command (``main``) and its own subcommands: demo, up, certs."""

@@ -32,8 +32,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
-from protocol import keys
-from protocol.secure import CERT_ROLES
+from touchpath.protocol import keys
+from touchpath.protocol.secure import CERT_ROLES
 
 VALID_DAYS = 825
 """Validity of every certificate, days (about 27 months)."""

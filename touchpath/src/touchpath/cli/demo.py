@@ -13,9 +13,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from protocol.liveliness import PeerWatcher
-from protocol.session import free_loopback_port, make_config, open_session
-from touchpath.services import start_cell, stop_all, touchpath_argv
+from touchpath.cli.services import start_cell, stop_all, touchpath_argv
+from touchpath.protocol.liveliness import PeerWatcher
+from touchpath.protocol.session import free_loopback_port, make_config, open_session
 
 PAPER_TASKS = ("part_box_unloading", "yarn_cone_removal", "part_extraction")
 
@@ -109,8 +109,8 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _reports(rows: list[dict[str, Any]], store: Path) -> None:
-    from planner.report import write_report
-    from planner.store import RunStore
+    from touchpath.planner.report import write_report
+    from touchpath.planner.store import RunStore
 
     with RunStore(store) as db:
         for r in rows:

@@ -38,32 +38,44 @@ class Subcommand:
 
 
 COMMANDS: dict[str, Subcommand] = {
-    "sim": Subcommand("simulator.server", "serve the MuJoCo simulator as an executor", "sim"),
-    "render": Subcommand("simulator.render_cli", "render a scene offscreen to PNG", "sim"),
-    "planner": Subcommand("planner.service", "run the planner service for a cell", "planner"),
-    "run": Subcommand("planner.client", "submit a correction job and follow it", ""),
-    "runs": Subcommand("planner.runs_cli", "list runs in the run store", ""),
-    "report": Subcommand("planner.report", "write plots for a stored run", "report"),
-    "export": Subcommand("planner.export", "export a stored run's path (JSON or CSV)", "planner"),
-    "play": Subcommand("planner.play", "replay a stored run's path once, uncorrected", "planner"),
-    "conformance": Subcommand("bridge.conformance", "check a live executor's protocol rules", ""),
-    "certs": Subcommand(
-        "touchpath.certs", "make a cell's CA and role certificates (--secure)", "secure"
+    "sim": Subcommand(
+        "touchpath.simulator.server", "serve the MuJoCo simulator as an executor", "sim"
     ),
-    "up": Subcommand("touchpath.up", "start the simulator and the planner (make up)", "all"),
-    "demo": Subcommand("touchpath.demo", "correct the three paper tasks end to end", "all"),
+    "render": Subcommand(
+        "touchpath.simulator.render_cli", "render a scene offscreen to PNG", "sim"
+    ),
+    "planner": Subcommand(
+        "touchpath.planner.service", "run the planner service for a cell", "planner"
+    ),
+    "run": Subcommand("touchpath.planner.client", "submit a correction job and follow it", ""),
+    "runs": Subcommand("touchpath.planner.runs_cli", "list runs in the run store", ""),
+    "report": Subcommand("touchpath.planner.report", "write plots for a stored run", "report"),
+    "export": Subcommand(
+        "touchpath.planner.export", "export a stored run's path (JSON or CSV)", "planner"
+    ),
+    "play": Subcommand(
+        "touchpath.planner.play", "replay a stored run's path once, uncorrected", "planner"
+    ),
+    "conformance": Subcommand(
+        "touchpath.bridge.conformance", "check a live executor's protocol rules", ""
+    ),
+    "certs": Subcommand(
+        "touchpath.cli.certs", "make a cell's CA and role certificates (--secure)", "secure"
+    ),
+    "up": Subcommand("touchpath.cli.up", "start the simulator and the planner (make up)", "all"),
+    "demo": Subcommand("touchpath.cli.demo", "correct the three paper tasks end to end", "all"),
 }
 
 BENCHES: dict[str, Subcommand] = {
     "optimizer": Subcommand(
-        "planner.bench", "optimiser speed against a direct reference", "planner"
+        "touchpath.bench.optimizer", "optimiser speed against a direct reference", "planner"
     ),
-    "sim": Subcommand("simulator.bench", "simulator real-time factor", "sim"),
-    "bus": Subcommand("protocol.bench", "contact-event latency over loopback", ""),
-    "paper": Subcommand("planner.bench_paper", "reproduce the paper's tables", "all"),
-    "generalize": Subcommand("planner.bench_generalize", "the method on our own scenes", "all"),
+    "sim": Subcommand("touchpath.bench.simulator", "simulator real-time factor", "sim"),
+    "bus": Subcommand("touchpath.bench.protocol", "contact-event latency over loopback", ""),
+    "paper": Subcommand("touchpath.bench.paper", "reproduce the paper's tables", "all"),
+    "generalize": Subcommand("touchpath.bench.generalize", "the method on our own scenes", "all"),
     "contacts": Subcommand(
-        "planner.bench_contacts", "optimisation time against contact count", "planner"
+        "touchpath.bench.contacts", "optimisation time against contact count", "planner"
     ),
 }
 
@@ -169,10 +181,10 @@ def _input_errors() -> tuple[type[BaseException], ...]:
     # Imported here: every one of these is cheap, but `touchpath --help` needs none of them.
     import zenoh
 
-    from planner.errors import PlannerError
-    from planner.store import StoreError
-    from protocol.errors import ProtocolError
-    from scenes.task import TaskError
+    from touchpath.method.errors import PlannerError
+    from touchpath.planner.store import StoreError
+    from touchpath.protocol.errors import ProtocolError
+    from touchpath.scenes.task import TaskError
 
     return (StoreError, TaskError, PlannerError, ProtocolError, sqlite3.DatabaseError, zenoh.ZError)
 

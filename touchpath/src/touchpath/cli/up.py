@@ -7,8 +7,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from protocol.session import install_stop_handlers
-from touchpath.services import start_cell, supervise
+from touchpath.cli.services import start_cell, supervise
+from touchpath.protocol.session import install_stop_handlers
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -29,7 +29,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Start both services and wait for Ctrl-C or for one of them to exit."""
     if args.secure is not None:
-        from protocol.secure import ROLES, cert_files
+        from touchpath.protocol.secure import ROLES, cert_files
 
         for role in ROLES:
             cert_files(args.secure, role)  # SecureError (one line, exit 2) if one is missing
