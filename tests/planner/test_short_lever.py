@@ -7,9 +7,9 @@ from __future__ import annotations
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from planner.auto_params import MIN_LEVER_FRACTION, auto_params
-from planner.contact import Contact, without_short_levers
-from planner.correction import correct
+from touchpath.method.auto_params import MIN_LEVER_FRACTION, auto_params
+from touchpath.method.contact import Contact, without_short_levers
+from touchpath.method.correction import correct
 
 X_TAUGHT = np.array(
     [[0.40, -0.20, 0.30, 0, 0, 0], [0.40, 0.00, 0.30, 0, 0, 0], [0.40, 0.20, 0.30, 0, 0, 0]],

@@ -1,0 +1,336 @@
+"""Conformance check a bridge author runs against a running executor on a cell.
+
+    touchpath conformance --cell cell1 [--connect tcp/127.0.0.1:7447]
+    python -m bridge.conformance --cell cell1          (the same, without the CLI)
+
+It plays the planner (token + heartbeat as role ``planner``) and checks, in order, one rule
+of docs/protocol.md per line: presence and heartbeat, one executor on the cell, ``info``
+(and that its query is finalised at once), the state stream, a harmless trajectory (a 2 mm
+up-and-down move at the current TCP pose, 4 mm/s), idempotent resend of that trajectory id,
+rejection of a NaN-free but invalid trajectory (too fast), the dry run when offered, that
+junk on the trajectory key is ignored and a command without payload answered with an error,
+a stop during the harmless move (a fault, not cached: after ``home`` the same id runs again),
+and the ``stop`` command. It prints ``PASS``/``FAIL`` per rule; exit code 0 when every rule
+passes, 1 otherwise.
+
+On a real arm: clear the workspace, keep the e-stop at hand, and check the harmless move is
+harmless for your cell (``--up-m`` sets its size). Its orientation is the current TCP pose's
+rotation vector relative to ``--ref-quat`` (default identity, i.e. the state's tcp_pose is
+taken as given).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+import time
+import uuid
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+
+import zenoh
+
+from touchpath.bridge.client import ExecutorClient
+from touchpath.bridge.node import describe_executors
+from touchpath.protocol import keys
+from touchpath.protocol.messages import PROTOCOL_VERSION, ExecutorState, Trajectory
+from touchpath.protocol.session import add_session_arguments, config_from_args, open_session
+
+log = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class Check:
+    """Outcome of one conformance check."""
+
+    name: str
+    passed: bool
+    detail: str
+
+
+def harmless_trajectory(
+    state: ExecutorState,
+    ref_quat_xyzw: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
+    up_m: float = 0.002,
+    speed_m_s: float = 0.004,
+) -> Trajectory:
+    """Up ``up_m`` along base z and back down, from the current TCP pose, at ``speed_m_s``."""
+    p = list(state.tcp_pose)
+    top = [p[0], p[1], p[2] + up_m, *p[3:]]
+    leg = up_m / speed_m_s
+    n = 5  # samples per leg
+    poses = [
+        [p[0], p[1], p[2] + up_m * (i / n if i <= n else (2 * n - i) / n), *p[3:]]
+        for i in range(2 * n + 1)
+    ]
+    times = [leg * i / n for i in range(2 * n + 1)]
+    return Trajectory(
+        trajectory_id=f"conformance-{uuid.uuid4().hex[:8]}",
+        run_id="conformance",
+        attempt=1,
+        reference_quat_xyzw=list(ref_quat_xyzw),
+        poses=poses,
+        times=times,
+        control_points=[p, top, p],
+        max_tcp_speed_m_s=2 * speed_m_s,
+        contact_force_threshold_n=20.0,
+    )
+
+
+def too_fast_trajectory(base: Trajectory) -> Trajectory:
+    """Same start, but 1 m along x in 1 ms: finite, well-formed, and 1000 m/s."""
+    p = base.poses[0]
+    far = [p[0] + 1.0, *p[1:]]
+    return base.model_copy(
+        update={
+            "trajectory_id": f"conformance-invalid-{uuid.uuid4().hex[:8]}",
+            "poses": [p, far],
+            "times": [0.0, 0.001],
+            "control_points": [p, far],
+            "max_tcp_speed_m_s": 1000.0,
+        }
+    )
+
+
+def run_checks(
+    session: zenoh.Session,
+    cell: str,
+    timeout_s: float = 10.0,
+    ref_quat_xyzw: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
+    up_m: float = 0.002,
+) -> list[Check]:
+    """Run every check against the executor of ``cell``; stops early if it is absent."""
+    checks: list[Check] = []
+
+    def check(name: str, fn: Callable[[], str]) -> bool:
+        try:
+            detail = fn()
+            checks.append(Check(name, True, detail))
+            return True
+        except Exception as exc:  # a failed check is a report line, not a crash
+            checks.append(Check(name, False, f"{type(exc).__name__}: {exc}"))
+            return False
+
+    with ExecutorClient(session, cell, sender="conformance") as client:
+
+        def presence() -> str:
+            if not client.wait_executor(timeout_s):
+                raise AssertionError(
+                    "no alive/executor token with heartbeat and trajectory subscriber"
+                )
+            age = client.executor.heartbeat_age()
+            return f"token present, heartbeat age {age:.3f} s"
+
+        if not check("presence and heartbeat", presence):
+            return checks
+        # The executor must hear our planner heartbeat before it moves.
+        time.sleep(0.3)  # two heartbeat periods: let it see us (there is no ack to wait on)
+
+        def one_executor() -> str:
+            seen = describe_executors(session, cell, timeout_s)
+            assert len(seen) == 1, f"{len(seen)} executors answer on the cell: {seen}"
+            return seen[0]
+
+        check("one executor on the cell", one_executor)
+
+        def info() -> str:
+            i = client.info(timeout_s)
+            assert i.protocol_version == PROTOCOL_VERSION
+            assert len(i.joint_limits) == i.dof
+            return f"{i.robot}, dof {i.dof}, {i.max_tcp_speed_m_s} m/s, features {i.features}"
+
+        check("info answers", info)
+
+        def finalised() -> str:
+            # A get ends with the replier's final message, sent when it drops the query; one
+            # kept alive (e.g. queued after replying) leaves every client waiting its timeout.
+            t0 = time.monotonic()
+            replies = list(session.get(keys.info(cell), timeout=timeout_s))
+            took = time.monotonic() - t0
+            assert replies, "no reply"
+            assert took < min(1.0, timeout_s / 2), (
+                f"the info query ended after {took:.2f} s: the executor does not drop "
+                "(finalise) queries after replying"
+            )
+            return f"info query finished in {took * 1000:.0f} ms"
+
+        check("queries are finalised after the reply", finalised)
+
+        def state_stream() -> str:
+            first = client.latest_state(timeout_s)
+            t0 = time.monotonic()
+            n0 = client.states_received
+            client.wait_state(lambda s: s.seq >= first.seq + 10, timeout_s)
+            rate = (client.states_received - n0) / max(time.monotonic() - t0, 1e-6)
+            assert first.mode in ("idle", "stopped"), f"executor not idle: {first.mode}"
+            return f"mode {first.mode}, about {rate:.0f} Hz"
+
+        check("state streams", state_stream)
+
+        harmless: list[Trajectory] = []
+
+        def harmless_run() -> str:
+            traj = harmless_trajectory(client.latest_state(timeout_s), ref_quat_xyzw, up_m)
+            harmless.append(traj)
+            result = client.run(traj, timeout_s + traj.times[-1])
+            assert result.trajectory_id == traj.trajectory_id
+            assert (result.run_id, result.attempt) == (traj.run_id, traj.attempt)
+            assert result.outcome in ("reached", "contact"), f"{result.outcome}: {result.reason}"
+            return f"outcome {result.outcome}, distance {result.distance_m:.4f} m"
+
+        check("harmless trajectory gets its result", harmless_run)
+
+        def resend() -> str:
+            assert harmless, "no harmless trajectory ran"
+            t0 = time.monotonic()
+            again = client.run(harmless[0], timeout_s)
+            took = time.monotonic() - t0
+            assert again.trajectory_id == harmless[0].trajectory_id
+            assert took < harmless[0].times[-1], f"took {took:.2f} s: did it move again?"
+            return f"cached result in {took * 1000:.0f} ms"
+
+        check("resent trajectory id gives the cached result", resend)
+
+        def invalid() -> str:
+            base = harmless[0] if harmless else harmless_trajectory(client.latest_state())
+            bad = too_fast_trajectory(base)
+            result = client.run(bad, timeout_s)
+            assert result.outcome == "rejected", f"outcome {result.outcome}, expected rejected"
+            assert result.reason, "rejection without a reason"
+            assert result.distance_m == 0.0, f"moved {result.distance_m} m before rejecting"
+            return f"rejected: {result.reason}"
+
+        check("invalid trajectory is rejected without motion", invalid)
+
+        def dry_run() -> str:
+            features = client.info(timeout_s).features
+            if "check" not in features:
+                return "no 'check' in features: dry run not offered (optional)"
+            base = harmless[0] if harmless else harmless_trajectory(client.latest_state())
+            before = client.latest_state(timeout_s).joint_positions
+            bad = too_fast_trajectory(base).model_copy(update={"trajectory_id": "conf-check-bad"})
+            reply = client.check(bad, timeout_s)
+            assert reply.trajectory_id == bad.trajectory_id, "reply for another trajectory"
+            assert not reply.ok, "a too-fast trajectory passed the check"
+            kind = reply.reason_kind
+            assert kind in ("speed", "workspace"), f"reason_kind {kind}: 1 m in 1 ms is speed"
+            assert reply.sample_index is not None and reply.pose is not None
+            good = base.model_copy(update={"trajectory_id": "conf-check-good"})
+            ok = client.check(good, timeout_s)
+            assert ok.ok, f"the harmless trajectory failed the check: {ok.reason}"
+            after = client.latest_state(timeout_s).joint_positions
+            moved = max(abs(a - b) for a, b in zip(before, after, strict=True))
+            assert moved < 1e-4, f"joints moved {moved:.2g} rad during check"
+            return f"too fast: {kind} at sample {reply.sample_index}; harmless: ok"
+
+        check("check answers without motion", dry_run)
+
+        def junk() -> str:
+            client.send_raw(b"\xc1 not msgpack")
+            client.send_raw(json.dumps({"kind": "trajectory"}).encode())
+            client.info(timeout_s)
+            return "still answering after junk"
+
+        check("junk on the trajectory key is ignored", junk)
+
+        def empty_command() -> str:
+            t0 = time.monotonic()
+            replies = list(session.get(keys.command(cell), timeout=timeout_s))
+            took = time.monotonic() - t0
+            assert replies, f"no reply within {took:.1f} s"
+            assert replies[0].err is not None, "answered as if it were a command"
+            return "reply error: " + replies[0].err.payload.to_bytes().decode(errors="replace")
+
+        check("a command without payload gets an error reply", empty_command)
+
+        def fault_not_cached() -> str:
+            state = client.latest_state(timeout_s)
+            traj = harmless_trajectory(state, ref_quat_xyzw, up_m)
+            client.send(traj)
+            deadline = time.monotonic() + timeout_s
+            while True:  # until the move is seen executing (or has already ended)
+                st = client.latest_state(timeout_s)
+                if st.mode == "executing" and st.trajectory_id == traj.trajectory_id:
+                    break
+                try:
+                    done = client.wait_result(traj.trajectory_id, 0.01)
+                except TimeoutError:
+                    assert time.monotonic() < deadline, "the harmless move was never executing"
+                    continue
+                return (
+                    f"not tested: the move ended ({done.outcome}) before a stop could be sent "
+                    "(an executor faster than real time); run it in real time to test this"
+                )
+            stopped = client.command("stop", timeout_s)
+            assert stopped.ok, stopped.reason
+            first = client.wait_result(traj.trajectory_id, timeout_s + traj.times[-1])
+            assert first.outcome == "fault", f"stop during motion gave {first.outcome}"
+            home = client.command("home", timeout_s + 2 * traj.times[-1])
+            assert home.ok, f"home refused: {home.reason}"
+            try:
+                client.wait_state(lambda st: st.mode == "idle", timeout_s)
+            except TimeoutError:
+                mode = client.latest_state(timeout_s).mode
+                raise AssertionError(f"mode {mode} after home, expected idle") from None
+            again = client.run(traj, timeout_s + traj.times[-1])
+            assert again.outcome in ("reached", "contact"), (
+                f"resend after home gave {again.outcome} ({again.reason}): a fault must not be "
+                "cached"
+            )
+            return f"fault ({first.reason}); home; the same id then {again.outcome}"
+
+        check("a fault is not cached: after home the same id runs", fault_not_cached)
+
+        def stop() -> str:
+            reply = client.command("stop", timeout_s, command_id="conformance-stop")
+            assert reply.command_id == "conformance-stop"
+            assert reply.ok, reply.reason
+            return "stop acknowledged"
+
+        check("stop command is answered", stop)
+    return checks
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Flags: timeout, harmless-move size, reference quaternion, --json, session flags."""
+    parser.add_argument("--timeout", type=float, default=10.0, help="per-check timeout, s")
+    parser.add_argument("--up-m", type=float, default=0.002, help="harmless move height, m")
+    parser.add_argument(
+        "--ref-quat",
+        default="0,0,0,1",
+        metavar="X,Y,Z,W",
+        help="reference orientation of the harmless move",
+    )
+    parser.add_argument("--json", action="store_true", help="print the checks as JSON")
+    add_session_arguments(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the checks and print them; 0 if all passed, 1 otherwise."""
+    ref = [float(v) for v in args.ref_quat.split(",")]
+    with open_session(config_from_args(args)) as session:
+        checks = run_checks(session, args.cell, args.timeout, ref, args.up_m)
+    passed = sum(c.passed for c in checks)
+    if args.json:
+        print(json.dumps([asdict(c) for c in checks], indent=2))
+    else:
+        print(f"conformance of the executor on cell {args.cell!r} (docs/protocol.md):")
+        for c in checks:
+            print(f"{'PASS' if c.passed else 'FAIL'}  {c.name}: {c.detail}")
+        print(f"{passed} of {len(checks)} rules passed")
+    return 0 if checks and passed == len(checks) else 1
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``python -m bridge.conformance``."""
+    parser = argparse.ArgumentParser(
+        prog="python -m touchpath.bridge.conformance", description=__doc__
+    )
+    add_arguments(parser)
+    return run(parser.parse_args(argv))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,528 @@
+"""ExecutorNode: serves any :class:`~bridge.executor.Executor` over the touchpath protocol.
+
+Threads, and why:
+
+* Zenoh callbacks only decode and enqueue into an :class:`~protocol.node.Inbox`.
+* The *node thread* takes events: answers ``info``/``command`` queries, dedups trajectories by
+  id, refuses work while busy, runs the planner-heartbeat watchdog.
+* The *worker thread* runs ``execute``/``home``, which block for the length of a motion.
+* The *state thread* publishes ``ExecutorState`` at ``state_period_s`` (latest-only).
+* :class:`~protocol.liveliness.Presence` keeps the token ``alive/executor`` and the heartbeat.
+
+Results are published only once the executor is still again (after homing), so the planner
+may send the next trajectory as soon as it has the result. Faults (stop, watchdog, shutdown,
+an executor error) are not cached: once the planner has sent ``home``, a resend of the same
+id runs.
+
+One executor per cell: :meth:`ExecutorNode.start` first asks the bus whether an
+``alive/executor`` token already exists on the cell and refuses to serve
+(:class:`CellTakenError`, naming the other executor) if one does.
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import threading
+import time
+from collections import OrderedDict, deque
+from dataclasses import dataclass
+
+import zenoh
+
+from touchpath.bridge.checks import check_reply
+from touchpath.bridge.envelope import DEFAULT_ENVELOPE, Envelope
+from touchpath.bridge.executor import Executor
+from touchpath.protocol import keys
+from touchpath.protocol.codec import encode
+from touchpath.protocol.liveliness import SILENCE_TIMEOUT_S, PeerWatcher, Presence
+from touchpath.protocol.messages import (
+    Command,
+    CommandReply,
+    Message,
+    Result,
+    Trajectory,
+)
+from touchpath.protocol.node import (
+    Event,
+    Inbox,
+    Outbox,
+    Sequencer,
+    describe_executors,
+    reliable_publisher,
+    stream_publisher,
+)
+
+log = logging.getLogger(__name__)
+
+ROLE = "executor"
+PLANNER_ROLE = "planner"
+REASON_BUSY = "busy"
+REASON_HEARTBEAT = "planner heartbeat lost"
+REASON_NO_PLANNER = "no planner heartbeat"
+REASON_STOPPED = "stopped by command"
+REASON_SHUTDOWN = "executor shutting down"
+CELL_CHECK_S = 0.1
+"""How long a starting node looks for another executor's token before declaring its own, s
+(Zenoh's open already waits for the links to the peers it was told of; this covers tokens
+that are still on their way)."""
+
+
+class CellTakenError(RuntimeError):
+    """Another executor already serves this cell; the message names the cell and it."""
+
+
+def other_executor(session: zenoh.Session, cell: str, wait_s: float = CELL_CHECK_S) -> str | None:
+    """A description of the executor already present on ``cell`` (its liveliness token), or
+    None when there is none. Call before declaring this node's own token."""
+    token = keys.alive(cell, ROLE)
+    deadline = time.monotonic() + wait_s
+    while True:
+        if list(session.liveliness().get(token, timeout=1.0)):
+            break
+        if time.monotonic() >= deadline:
+            return None
+        time.sleep(min(0.05, max(0.0, deadline - time.monotonic())))
+    seen = describe_executors(session, cell)
+    return "; ".join(seen) if seen else "an executor token without an info queryable"
+
+
+def require_free_cell(session: zenoh.Session, cell: str) -> None:
+    """Raise :class:`CellTakenError` when another executor is present on ``cell``."""
+    other = other_executor(session, cell)
+    if other is not None:
+        raise CellTakenError(
+            f"cell {cell!r} already has an executor: {other}; refusing to serve a second one "
+            "(stop it, or use another --cell)"
+        )
+
+
+@dataclass
+class _Job:
+    """Work for the worker thread: a trajectory to run or a home command to answer."""
+
+    traj: Trajectory | None = None
+    command: Command | None = None
+    query: zenoh.Query | None = None
+    stop_reason: str | None = None
+    watched: bool = True
+    """The planner watchdog applies (a planner heartbeat was required or present at start)."""
+    waiting_until: float | None = None
+    """Monotonic deadline while the trajectory waits for a first planner heartbeat, s."""
+    finished: bool = False
+    """Its answer (Result or CommandReply) is decided; the node no longer counts it busy."""
+
+
+class ExecutorNode:
+    """Serve ``executor`` on ``touchpath/<cell>/executor/*`` over an open ``session``.
+
+    ``planner_timeout_s``: watchdog, the longest planner-heartbeat silence tolerated while
+    executing, s. ``require_planner``: refuse trajectories when no planner heartbeat is fresh
+    (True for hardware; tests of the node alone may turn it off). ``result_cache``: how many
+    past results are kept for idempotent re-publication. ``exclusive``: refuse to start when
+    another executor's token is on the cell (:class:`CellTakenError`); only tests that need
+    two executors on one cell turn it off. ``envelope``: the executor's safety limits
+    (:mod:`bridge.envelope`, default :data:`~bridge.envelope.DEFAULT_ENVELOPE`), checked on
+    every trajectory and dry run before the backend sees it, and never widened by a message.
+    """
+
+    def __init__(
+        self,
+        executor: Executor,
+        cell: str,
+        session: zenoh.Session,
+        *,
+        planner_timeout_s: float = SILENCE_TIMEOUT_S,
+        state_period_s: float = 0.02,
+        require_planner: bool = True,
+        result_cache: int = 256,
+        sender: str = ROLE,
+        exclusive: bool = True,
+        envelope: Envelope | None = None,
+    ) -> None:
+        self.executor = executor
+        self.cell = keys.validate_name(cell)
+        self.session = session
+        self.planner_timeout_s = planner_timeout_s
+        self.state_period_s = state_period_s
+        self.require_planner = require_planner
+        self._cache_size = result_cache
+        self.exclusive = exclusive
+        self.envelope = envelope if envelope is not None else DEFAULT_ENVELOPE
+        """The safety envelope applied to every trajectory before the backend sees it."""
+        self._results: OrderedDict[str, Result] = OrderedDict()
+        self._sequencer = Sequencer(sender)
+        self._inbox = Inbox()
+        self._jobs: queue.Queue[_Job | None] = queue.Queue()
+        self._checks: queue.Queue[tuple[Trajectory, zenoh.Query]] = queue.Queue(maxsize=8)
+        self._current: _Job | None = None
+        self._lock = threading.Lock()
+        self._stop = threading.Event()
+        self._threads: list[threading.Thread] = []
+        self._entities: list[object] = []
+        self._started = False
+        self.published: deque[Result] = deque(maxlen=1024)
+        """The last Results this node published, in order (for tests and logs)."""
+
+    # --- lifecycle ---
+
+    def start(self) -> ExecutorNode:
+        """Declare publishers, subscribers, queryables and presence; start the threads.
+
+        Raises :class:`CellTakenError` (having declared nothing) when ``exclusive`` and
+        another executor is already on the cell.
+        """
+        if self._started:
+            return self
+        s, cell = self.session, self.cell
+        if self.exclusive:
+            require_free_cell(s, cell)
+        self._started = True
+        self._result_out = Outbox(reliable_publisher(s, keys.result(cell)), self._sequencer)
+        self._state_pub = stream_publisher(s, keys.state(cell))
+        self._watcher = PeerWatcher(s, cell, PLANNER_ROLE, timeout_s=self.planner_timeout_s)
+        self._entities = [
+            s.declare_subscriber(
+                keys.trajectory(cell), self._inbox.subscriber("trajectory", Trajectory)
+            ),
+            s.declare_queryable(keys.info(cell), self._inbox.queryable("info")),
+            s.declare_queryable(keys.command(cell), self._inbox.queryable("command", Command)),
+            s.declare_queryable(keys.check(cell), self._inbox.queryable("check", Trajectory)),
+        ]
+        for name, target in (
+            ("node", self._node_loop),
+            ("worker", self._worker_loop),
+            ("check", self._check_loop),
+            ("state", self._state_loop),
+        ):
+            thread = threading.Thread(target=target, name=f"executor-{name}", daemon=True)
+            thread.start()
+            self._threads.append(thread)
+        # Presence last: a peer that sees the token can rely on every key being served.
+        self._presence = Presence(s, cell, ROLE)
+        log.info("executor node serving cell %r", cell)
+        return self
+
+    def serve(self, stop: threading.Event) -> None:
+        """Start, block until ``stop`` is set (e.g. by a signal handler), then close."""
+        self.start()
+        try:
+            while not stop.wait(0.1):
+                pass
+        finally:
+            self.close()
+
+    def close(self) -> None:
+        """Stop motion, withdraw presence, undeclare everything, join the threads."""
+        if not self._started or self._stop.is_set():
+            return
+        with self._lock:
+            if self._current is not None:
+                self._current.stop_reason = REASON_SHUTDOWN
+        self.executor.stop()
+        self._presence.close()
+        self._stop.set()
+        self._jobs.put(None)
+        for thread in self._threads:
+            thread.join(timeout=5.0)
+        self._check_waiting()  # a trajectory still waiting for the planner gets its refusal
+        for entity in self._entities:
+            entity.undeclare()  # type: ignore[attr-defined]
+        self._watcher.close()
+        self._state_pub.undeclare()
+        self._result_out.close()
+
+    def __enter__(self) -> ExecutorNode:
+        return self.start()
+
+    def __exit__(self, *_exc: object) -> None:
+        self.close()
+
+    @property
+    def planner(self) -> PeerWatcher:
+        """The watcher of the planner's token and heartbeat (after :meth:`start`)."""
+        return self._watcher
+
+    @property
+    def busy(self) -> bool:
+        """A trajectory or home command is running on the worker."""
+        with self._lock:
+            return self._current is not None
+
+    # --- node thread ---
+
+    def _node_loop(self) -> None:
+        while not self._stop.is_set():
+            event = self._inbox.get(timeout=0.01)
+            try:
+                if event is not None:
+                    self._handle(event)
+                self._check_waiting()
+                self._watchdog()
+            except Exception as exc:  # keep serving whatever one message did
+                log.exception("executor node: error handling %s", event.source if event else "tick")
+                if event is not None and event.query is not None:
+                    # Tell the querier instead of letting it time out.
+                    _reply_err(event.query, f"executor error: {type(exc).__name__}: {exc}")
+
+    def _handle(self, event: Event) -> None:
+        if event.source == "trajectory" and isinstance(event.msg, Trajectory):
+            self._on_trajectory(event.msg)
+        elif event.source == "info" and event.query is not None:
+            info = self.executor.info()
+            speed = min(info.max_tcp_speed_m_s, self.envelope.max_tcp_speed_m_s)
+            self._reply(event.query, info.model_copy(update={"max_tcp_speed_m_s": speed}))
+        elif event.source == "check" and event.query is not None:
+            if not isinstance(event.msg, Trajectory):
+                _reply_err(event.query, "check query needs a Trajectory payload")
+                return
+            failure = self.envelope.violation(event.msg)
+            if failure is not None:  # answered here: the backend never plans it
+                self._reply(event.query, check_reply(event.msg, failure))
+                return
+            try:
+                self._checks.put_nowait((self.envelope.apply(event.msg), event.query))
+            except queue.Full:
+                _reply_err(event.query, "check refused: too many checks pending")
+        elif event.source == "command" and event.query is not None:
+            if isinstance(event.msg, Command):
+                self._on_command(event.msg, event.query)
+            else:
+                _reply_err(event.query, "command query needs a Command payload")
+
+    def _on_trajectory(self, traj: Trajectory) -> None:
+        tid = traj.trajectory_id
+        with self._lock:
+            cached = self._results.get(tid)
+        if cached is not None:
+            log.info("trajectory %s already done: re-publishing its result", tid)
+            self._publish(cached)
+            return
+        failure = self.envelope.violation(traj)
+        if failure is not None:
+            # Before any planning, busy or not; the envelope does not change, so it is cached.
+            log.warning("rejecting trajectory %s: %s", tid, failure.reason)
+            self._finish(_Job(traj=traj), self._reject(traj, failure.reason))
+            return
+        traj = self.envelope.apply(traj)  # the backend sees the envelope's limits only
+        with self._lock:
+            current = self._current
+            if current is not None:
+                if current.traj is not None and current.traj.trajectory_id == tid:
+                    log.info("trajectory %s is running: ignoring the resend", tid)
+                    return
+                reason: str | None = REASON_BUSY
+            else:
+                reason = None
+                # Without require_planner, a trajectory sent while no planner beats (manual
+                # driving) is not watched; one sent while a planner beats always is.
+                alive = self._watcher.alive
+                job = _Job(traj=traj, watched=self.require_planner or alive)
+                self._current = job
+                if self.require_planner and not alive:
+                    # A planner that has just come up may not have been heard yet: give it
+                    # one heartbeat timeout before refusing (see _check_waiting).
+                    job.waiting_until = time.monotonic() + self.planner_timeout_s
+                else:
+                    self._jobs.put(job)
+        if reason is not None:
+            # Not cached: the same id may be resent once the executor is free / planner back.
+            log.warning("rejecting trajectory %s: %s", tid, reason)
+            self._publish(self._reject(traj, reason))
+
+    def _check_waiting(self) -> None:
+        """Start the trajectory waiting for the planner once it is heard, or refuse it."""
+        with self._lock:
+            job = self._current
+            if job is None or job.waiting_until is None or job.traj is None:
+                return
+            if job.stop_reason is None and self._watcher.alive:
+                job.waiting_until = None
+                self._jobs.put(job)
+                return
+            if job.stop_reason is None and time.monotonic() < job.waiting_until:
+                return
+            self._current = None
+            reason = job.stop_reason or REASON_NO_PLANNER
+        log.warning("rejecting trajectory %s: %s", job.traj.trajectory_id, reason)
+        self._publish(self._reject(job.traj, reason))
+
+    def _on_command(self, cmd: Command, query: zenoh.Query) -> None:
+        if cmd.action == "stop":
+            with self._lock:
+                if self._current is not None:
+                    self._current.stop_reason = REASON_STOPPED
+            self.executor.stop()
+            self._reply(query, CommandReply(command_id=cmd.command_id, ok=True))
+            return
+        with self._lock:
+            busy = self._current is not None
+            if not busy:
+                self._current = _Job(command=cmd, query=query)
+                self._jobs.put(self._current)
+        if busy:
+            self._reply(
+                query, CommandReply(command_id=cmd.command_id, ok=False, reason=REASON_BUSY)
+            )
+
+    def _watchdog(self) -> None:
+        with self._lock:
+            job = self._current
+        if job is None or job.traj is None or job.stop_reason is not None or not job.watched:
+            return
+        if job.waiting_until is not None:
+            return  # not moving yet
+        # Token gone (planner exited or killed) or heartbeat silent (planner frozen).
+        if not (self._watcher.present and self._watcher.beating):
+            log.error("planner gone or silent > %.2f s: stopping the arm", self.planner_timeout_s)
+            job.stop_reason = REASON_HEARTBEAT
+            self.executor.stop()
+
+    # --- worker thread ---
+
+    def _worker_loop(self) -> None:
+        while True:
+            job = self._jobs.get()
+            if job is None:
+                return
+            try:
+                if job.traj is not None:
+                    self._run_trajectory(job, job.traj)
+                elif job.command is not None and job.query is not None:
+                    self._run_command(job, job.command, job.query)
+            except Exception:
+                log.exception("executor worker failed")
+                if job.traj is not None and not job.finished:
+                    self._finish(job, self._fault(job.traj, "executor error (see executor log)"))
+            finally:
+                self._release(job)
+
+    def _release(self, job: _Job) -> None:
+        """The node is free again (before the answer goes out: a planner that has it may send
+        the next trajectory or command at once without being told ``busy``)."""
+        with self._lock:
+            job.finished = True
+            if self._current is job:
+                self._current = None
+
+    def _run_trajectory(self, job: _Job, traj: Trajectory) -> None:
+        result = self.executor.execute(
+            traj, lambda: job.stop_reason is not None or self._stop.is_set()
+        )
+        if job.stop_reason is not None and result.outcome != "rejected":
+            # Whatever the backend said, a stop we caused is a fault with our reason.
+            result = result.model_copy(
+                update={"outcome": "fault", "reason": job.stop_reason, "contact": None}
+            )
+        if (result.trajectory_id, result.run_id, result.attempt) != (
+            traj.trajectory_id,
+            traj.run_id,
+            traj.attempt,
+        ):
+            log.error("executor returned a result for another trajectory; fixing ids")
+            result = result.model_copy(
+                update={
+                    "trajectory_id": traj.trajectory_id,
+                    "run_id": traj.run_id,
+                    "attempt": traj.attempt,
+                }
+            )
+        self._finish(job, result)
+
+    def _finish(self, job: _Job, result: Result) -> None:
+        # Cache before publishing: a resend racing with this result then finds the cache
+        # (the job still counts as current until the worker clears it). A fault is not
+        # cached: its cause (stop, watchdog, shutdown, an error) is not the trajectory's, and
+        # the planner resends the same id once it has homed the arm.
+        if result.outcome != "fault":
+            with self._lock:
+                self._results[result.trajectory_id] = result
+                while len(self._results) > self._cache_size:
+                    self._results.popitem(last=False)
+        self._release(job)
+        self._publish(result)
+
+    def _run_command(self, job: _Job, cmd: Command, query: zenoh.Query) -> None:
+        try:
+            if cmd.action == "home":
+                self.executor.home()
+                reply = CommandReply(command_id=cmd.command_id, ok=True)
+            else:
+                reply = self.executor.configure(cmd)
+        except Exception as exc:
+            log.exception("executor %s failed", cmd.action)
+            reason = f"{cmd.action} failed: {type(exc).__name__}: {exc}"
+            reply = CommandReply(command_id=cmd.command_id, ok=False, reason=reason)
+        self._release(job)
+        self._reply(query, reply)
+
+    # --- check thread: dry runs may take a while (IK along the path), off the node thread ---
+
+    def _check_loop(self) -> None:
+        while not self._stop.is_set():
+            try:
+                traj, query = self._checks.get(timeout=0.1)
+            except queue.Empty:
+                continue
+            try:
+                reply = self.executor.check(traj)
+            except Exception as exc:
+                log.exception("executor check failed")
+                _reply_err(query, f"executor error in check: {type(exc).__name__}: {exc}")
+                continue
+            if reply is None:
+                _reply_err(query, "check not supported by this executor")
+            else:
+                self._reply(query, reply)
+
+    # --- state thread ---
+
+    def _state_loop(self) -> None:
+        next_t = time.monotonic()
+        while not self._stop.is_set():
+            try:
+                self._state_pub.put(encode(self._sequencer.stamp(self.executor.state())))
+            except Exception:
+                log.exception("state publish failed")
+            next_t = max(next_t + self.state_period_s, time.monotonic())  # no burst after a stall
+            self._stop.wait(max(0.0, next_t - time.monotonic()))
+
+    # --- helpers ---
+
+    def _publish(self, result: Result) -> Result:
+        stamped = self._result_out.put(result, before_send=self._record)
+        assert isinstance(stamped, Result)
+        return stamped
+
+    def _record(self, msg: Message) -> None:
+        assert isinstance(msg, Result)
+        self.published.append(msg)
+
+    def _reply(self, query: zenoh.Query, msg: Message) -> None:
+        try:
+            query.reply(query.key_expr, encode(self._sequencer.stamp(msg)))
+        finally:
+            query.drop()
+
+    def _joints(self) -> list[float]:
+        return list(self.executor.state().joint_positions)
+
+    def _reject(self, traj: Trajectory, reason: str) -> Result:
+        return self._ended(traj, "rejected", reason)
+
+    def _fault(self, traj: Trajectory, reason: str) -> Result:
+        return self._ended(traj, "fault", reason)
+
+    def _ended(self, traj: Trajectory, outcome: str, reason: str) -> Result:
+        return Result.ending(
+            traj, outcome, reason=reason, final_joint_positions=self._joints(), homing="none"
+        )
+
+
+def _reply_err(query: zenoh.Query, reason: str) -> None:
+    """Answer a query with a reply error carrying ``reason``, and finish it."""
+    try:
+        query.reply_err(reason.encode())
+        query.drop()
+    except Exception:
+        log.exception("reply_err failed")

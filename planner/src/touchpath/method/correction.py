@@ -1,0 +1,177 @@
+"""One path correction (paper 4.3-4.5): optimise the control points against the contact
+history, then maybe insert one control point. Transport-agnostic and pure apart from the
+optional IK callable the baseline needs."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from touchpath.method.baseline import IK, build_baseline_cost
+from touchpath.method.contact import Contact, without_short_levers
+from touchpath.method.cost_jit import JitCost, build_jit_cost
+from touchpath.method.cost_kernel import CostFunction, build_cost
+from touchpath.method.errors import PlannerError
+from touchpath.method.guards import guard_penalty, no_guards
+from touchpath.method.insertion import decide_insertion, insert_control_point
+from touchpath.method.optimizer import Optimizer, initial_simplex, make_optimizer
+from touchpath.method.optimizer_jit import JitNelderMead
+from touchpath.method.params import MethodParams
+
+Array = NDArray[np.float64]
+Method = Literal["proposed", "baseline"]
+
+__all__ = ["METHODS", "CorrectionReport", "Method", "build_method_cost", "correct"]
+
+METHODS: tuple[str, ...] = ("proposed", "baseline")
+
+
+@dataclass(frozen=True)
+class CorrectionReport:
+    """What one correction did. X, X_init (N', 6): control points after optimisation and
+    insertion; cost_* are L of (7) at the start point and at the optimum (before insertion);
+    insert_index is the new point's row in X when ``inserted`` (for a two-point path, the
+    midpoint added before optimising, unless 4.5 then inserts another)."""
+
+    X: Array
+    X_init: Array
+    X_opt: Array
+    """(N, 6) the optimum before any insertion (same rows as the X corrected)."""
+    cost_before: float
+    cost_after: float
+    nfev: int
+    nit: int
+    converged: bool
+    inserted: bool
+    insert_index: int | None
+    e_max: float
+    seconds: float
+    method: str
+
+
+def build_method_cost(
+    X_init: Array,
+    contacts: Sequence[Contact],
+    params: MethodParams,
+    method: str = "proposed",
+    ik: IK | None = None,
+    *,
+    compiled: bool = False,
+    guards: Array | None = None,
+) -> CostFunction | JitCost | GuardedCost:
+    """The objective of ``method`` ("proposed" or "baseline"; the baseline needs ``ik``).
+
+    ``compiled``: the proposed method's objective as :class:`planner.cost_jit.JitCost` (for
+    :class:`planner.optimizer_jit.JitNelderMead`); the baseline's calls a Python IK and is
+    always the NumPy kernel's.
+    """
+    has_guards = guards is not None and len(guards) > 0
+    if method == "proposed":
+        if compiled:
+            return build_jit_cost(X_init, contacts, params, guards)
+        cost = build_cost(X_init, contacts, params)
+        return GuardedCost(cost, guards) if has_guards else cost
+    if method == "baseline":
+        if ik is None:
+            raise PlannerError("method 'baseline' needs an ik(poses (M, 6)) -> joints callable")
+        cost = build_baseline_cost(X_init, contacts, params, ik)
+        return GuardedCost(cost, guards) if has_guards else cost
+    raise PlannerError(f"unknown method {method!r}; valid: {list(METHODS)}")
+
+
+class GuardedCost:
+    """A NumPy objective plus the guards of :mod:`planner.guards` (the compiled objective
+    takes them itself); the interface of :class:`planner.cost_kernel.CostFunction`."""
+
+    def __init__(self, cost: CostFunction, guards: Array | None) -> None:
+        self.cost = cost
+        self.G = guards if guards is not None else no_guards()
+        self.pack, self.unpack, self.poses = cost.pack, cost.unpack, cost.poses
+
+    def __call__(self, z: Array) -> float:
+        """L(z) of (7) plus the guards' penalty."""
+        return float(self.cost(z)) + guard_penalty(self.cost.poses(z), self.G)
+
+    def with_guards(self, extra: Array) -> GuardedCost:
+        """The same objective with guard rows ``extra`` added."""
+        return GuardedCost(self.cost, np.vstack([self.G, np.asarray(extra).reshape(-1, 10)]))
+
+
+def correct(
+    X: Array,
+    X_init: Array,
+    contacts: Sequence[Contact],
+    params: MethodParams,
+    method: str = "proposed",
+    ik: IK | None = None,
+    optimizer: Optimizer | None = None,
+    *,
+    guards: Array | None = None,
+    insertion: bool = True,
+) -> CorrectionReport:
+    """Correct control points X (N, 6) against the contact history (paper (6)).
+
+    Start and goal stay fixed; the N - 2 interior points are optimised by Nelder-Mead from
+    X with maxfev = maxfev_per_dof * D, by ``optimizer`` or the one ``params.optimizer``
+    names (by default the compiled one, on the compiled objective). With only start and
+    goal (N = 2) there is nothing to move, so the segment's midpoint is inserted first (into
+    X and X_init). Afterwards the insertion test of 4.5 may add one point
+    (``params.insertion`` and ``insertion``). ``guards`` (K, 10): rows of
+    :mod:`planner.guards` (refused poses, workspace) added to the objective; none gives the
+    paper's cost exactly.
+    """
+    t0 = time.perf_counter()
+    X = np.array(X, dtype=float)
+    X_init = np.array(X_init, dtype=float)
+    if X.shape != X_init.shape or X.ndim != 2 or X.shape[1] != 6:
+        raise PlannerError(f"X and X_init must both be (N, 6), got {X.shape}, {X_init.shape}")
+    inserted, index, e_max = False, None, 0.0
+    contacts = without_short_levers(contacts, params.min_lever_m)
+    if X.shape[0] == 2:
+        X = np.vstack([X[0], 0.5 * (X[0] + X[1]), X[1]])
+        X_init = np.vstack([X_init[0], 0.5 * (X_init[0] + X_init[1]), X_init[1]])
+        inserted, index = True, 1
+    opt = optimizer if optimizer is not None else make_optimizer(params)
+    # The compiled optimiser runs a compiled objective; given a Python callable (the
+    # baseline's) it takes the same steps in Python (LeanNelderMead).
+    # Wrappers (planner.workspace.WorkspaceGuard) say whether their inner optimiser is it.
+    compiled = isinstance(opt, JitNelderMead) or bool(getattr(opt, "compiled_objective", False))
+    cost = build_method_cost(X_init, contacts, params, method, ik, compiled=compiled, guards=guards)
+    z0 = cost.pack(X)
+    d = X.shape[0] - 2
+    res = opt.minimize(
+        cost,
+        initial_simplex(z0, params),
+        maxfev=params.maxfev_per_dof * d,
+        fatol=params.fatol,
+        xatol=params.xatol,
+    )
+    cost_before = float(cost(z0))
+    X_new = cost.unpack(res.x)
+    X_opt = X_new.copy()
+    if params.insertion and insertion:
+        decision = decide_insertion(X_new, contacts, params)
+        e_max = decision.e_max
+        if decision.insert:
+            X_new, X_init = insert_control_point(X_new, X_init, decision)
+            inserted, index = True, decision.new_index
+    return CorrectionReport(
+        X=X_new,
+        X_init=X_init,
+        X_opt=X_opt,
+        cost_before=cost_before,
+        cost_after=float(res.fun),
+        nfev=res.nfev,
+        nit=res.nit,
+        converged=res.converged,
+        inserted=inserted,
+        insert_index=index,
+        e_max=float(e_max),
+        seconds=time.perf_counter() - t0,
+        method=method,
+    )

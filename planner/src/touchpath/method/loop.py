@@ -1,0 +1,498 @@
+"""The correction loop of paper 4.3 (Fig. 3), transport-agnostic and resumable.
+
+follow the path -> on contact: append c to C, correct (optimise, maybe insert) -> follow
+again; stop when the goal is reached without contact, or after ``max_attempts`` follows (the
+paper gives up after 20, Table 3).
+
+All loop state is one explicit :class:`LoopState`, JSON-serialisable exactly (floats
+round-trip through ``json``). ``on_event`` receives it after every step, so a service can
+persist it and later pass it back as ``state=`` to resume; since a correction is a
+deterministic function of (X, X_init, C, params), a resumed loop ends with the same X as an
+uninterrupted one given the same contacts.
+
+Conventions: attempts are numbered from 1 (the attempt number is passed to the follower);
+``corrections`` is the number of optimisations performed, equal to the number of contacts
+before success.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from dataclasses import dataclass, field, replace
+from typing import Any, Literal, NamedTuple, Protocol
+
+import numpy as np
+from numpy.typing import NDArray
+
+from touchpath.method.baseline import IK
+from touchpath.method.contact import Contact, contacts_from_json, contacts_to_json
+from touchpath.method.correction import METHODS, CorrectionReport, correct
+from touchpath.method.errors import PlannerError
+from touchpath.method.explore import (
+    MAX_MODE,
+    MIN_TURN_RAD,
+    SIMILAR_COS,
+    STUCK_M,
+    explored_contacts,
+    insert_at_segment,
+    moved_near,
+    repeats_earlier,
+    rotation_change,
+    segment_of,
+    should_reverse,
+)
+from touchpath.method.guards import AvoidSet
+from touchpath.method.optimizer import Optimizer
+from touchpath.method.params import MethodParams
+
+Array = NDArray[np.float64]
+Status = Literal["running", "reached", "gave_up", "failed"]
+Phase = Literal["follow", "correct"]
+
+__all__ = [
+    "MAX_REPLANS",
+    "AttemptRecord",
+    "FollowOutcome",
+    "Infeasible",
+    "LoopEvent",
+    "LoopResult",
+    "LoopState",
+    "PathFollower",
+    "run_correction_loop",
+]
+
+
+class Infeasible(NamedTuple):
+    """An executor's refusal of a path before motion: the failing sample's ``pose`` (6,)
+    (base frame, rotation relative to R_ref), its index, the check ``kind`` (``ik``,
+    ``singularity``, ``joint_limit``, ``workspace``, ``speed``, ``invalid``) and the reason."""
+
+    pose: Array
+    sample: int
+    kind: str
+    reason: str
+
+
+class FollowOutcome(NamedTuple):
+    """Result of following one path: reached the goal, or stopped on ``contact``.
+
+    ``distance_m``: length of the position path actually travelled (m). ``refused``: the
+    executor rejected the path before moving, with what it said (the loop re-plans). None of
+    the three means the executor faulted; the loop then stops as "failed".
+    """
+
+    reached: bool
+    contact: Contact | None
+    distance_m: float
+    refused: Infeasible | None = None
+
+
+class PathFollower(Protocol):
+    """Anything that can execute control points X (N, 6) and say what happened.
+
+    A follower may also offer ``check(X, attempt) -> Infeasible | None``, a dry run of the
+    executor's pre-motion validation (the protocol's ``check``); the loop then checks every
+    corrected path before following it.
+    """
+
+    def follow(self, X: Array, attempt: int) -> FollowOutcome: ...
+
+
+Checker = Callable[[Array, int], "Infeasible | None"]
+
+MAX_REPLANS = 5
+"""Re-plans allowed per correction before the run ends as "failed" (re-plans are neither
+attempts nor corrections)."""
+
+
+@dataclass
+class AttemptRecord:
+    """One attempt: the follow, and the correction that came after it (if any)."""
+
+    attempt: int
+    reached: bool
+    contact: bool
+    distance_m: float
+    n_ctrl: int
+    cost_before: float | None = None
+    cost_after: float | None = None
+    nfev: int | None = None
+    seconds: float | None = None
+    inserted: bool = False
+    insert_index: int | None = None
+    e_max: float | None = None
+    rejected: bool = False
+    """The executor refused this path before moving (not counted as an attempt)."""
+    replans: int = 0
+    """Re-plans made for the correction after this follow."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready mapping."""
+        return dict(self.__dict__)
+
+
+@dataclass
+class LoopState:
+    """Everything the loop needs to continue: control points, taught points (grown by
+    insertion), contact history, the next attempt number, the per-attempt history, and what
+    re-planning learnt (refused poses, each contact's rotation-exploration axis mode)."""
+
+    X: Array
+    X_init: Array
+    contacts: list[Contact] = field(default_factory=list)
+    attempt: int = 1
+    history: list[AttemptRecord] = field(default_factory=list)
+    status: Status = "running"
+    phase: Phase = "follow"  # "correct": a contact is recorded but not yet corrected for
+    method: str = "proposed"
+    avoid: AvoidSet = field(default_factory=AvoidSet)
+    axis_modes: list[int] = field(default_factory=list)
+    replans: int = 0
+    reason: str = ""
+    """Why the run failed, when it did."""
+    X_moved: Array | None = None
+    """The last path the arm actually moved along (a refused path falls back to it)."""
+    X_init_moved: Array | None = None
+    """X_init as it was when X_moved was followed (the two fall back together)."""
+
+    def __post_init__(self) -> None:
+        # One axis mode per contact (states built or stored before exploration have none).
+        self.axis_modes += [0] * (len(self.contacts) - len(self.axis_modes))
+
+    @classmethod
+    def start(cls, X_init: Array, method: str = "proposed") -> LoopState:
+        """Fresh state following the taught path X_init (N, 6)."""
+        X_init = np.array(X_init, dtype=float)
+        if X_init.ndim != 2 or X_init.shape[1] != 6 or X_init.shape[0] < 2:
+            raise PlannerError(f"X_init must be (N, 6) with N >= 2, got {X_init.shape}")
+        if method not in METHODS:
+            raise PlannerError(f"unknown method {method!r}; valid: {list(METHODS)}")
+        return cls(X=X_init.copy(), X_init=X_init.copy(), method=method)
+
+    @property
+    def corrections(self) -> int:
+        """Optimisations performed so far."""
+        return sum(1 for r in self.history if r.nfev is not None)
+
+    @property
+    def moved_attempts(self) -> int:
+        """Follows in which the arm moved (refused paths excluded)."""
+        return sum(1 for r in self.history if not r.rejected)
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready mapping."""
+        return {
+            "X": self.X.tolist(),
+            "X_init": self.X_init.tolist(),
+            "contacts": contacts_to_json(self.contacts),
+            "attempt": self.attempt,
+            "history": [r.to_dict() for r in self.history],
+            "status": self.status,
+            "phase": self.phase,
+            "method": self.method,
+            "avoid": self.avoid.to_list(),
+            "axis_modes": self.axis_modes + [0] * (len(self.contacts) - len(self.axis_modes)),
+            "replans": self.replans,
+            "reason": self.reason,
+            "X_moved": None if self.X_moved is None else self.X_moved.tolist(),
+            "X_init_moved": None if self.X_init_moved is None else self.X_init_moved.tolist(),
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> LoopState:
+        """Inverse of :meth:`to_dict` (states stored before re-planning existed load too)."""
+        moved, moved_init = data.get("X_moved"), data.get("X_init_moved")
+        contacts = contacts_from_json(data["contacts"])
+        modes = [int(m) for m in data.get("axis_modes", [])]
+        return cls(
+            X=np.array(data["X"], dtype=float),
+            X_init=np.array(data["X_init"], dtype=float),
+            contacts=contacts,
+            attempt=int(data["attempt"]),
+            history=[AttemptRecord(**r) for r in data["history"]],
+            status=data["status"],
+            phase=data["phase"],
+            method=data["method"],
+            avoid=AvoidSet.from_list(data.get("avoid")),
+            axis_modes=modes,
+            replans=int(data.get("replans", 0)),
+            reason=str(data.get("reason", "")),
+            X_moved=None if moved is None else np.array(moved, dtype=float),
+            X_init_moved=None if moved_init is None else np.array(moved_init, dtype=float),
+        )
+
+    def to_json(self) -> str:
+        """Exact JSON text of the state."""
+        return json.dumps(self.to_dict())
+
+    @classmethod
+    def from_json(cls, text: str) -> LoopState:
+        """Inverse of :meth:`to_json`."""
+        return cls.from_dict(json.loads(text))
+
+
+class LoopEvent(NamedTuple):
+    """Emitted after each step: kind is "followed", "replanned", "corrected" or "finished"
+    (``detail``: a human line for "replanned")."""
+
+    kind: str
+    state: LoopState
+    record: AttemptRecord | None
+    detail: str = ""
+
+
+class LoopResult(NamedTuple):
+    """Final state, whether the goal was reached, optimisations performed, follows made."""
+
+    state: LoopState
+    reached: bool
+    corrections: int
+    attempts: int
+
+
+def run_correction_loop(
+    X_init: Array,
+    params: MethodParams,
+    follower: PathFollower,
+    method: str = "proposed",
+    ik: IK | None = None,
+    max_attempts: int = 20,
+    on_event: Callable[[LoopEvent], None] | None = None,
+    state: LoopState | None = None,
+    optimizer: Optimizer | None = None,
+    max_replans: int = MAX_REPLANS,
+    params_for: Callable[[list[Contact]], MethodParams] | None = None,
+    checker: Checker | None = None,
+) -> LoopResult:
+    """Run (or resume, from ``state``) the loop until reached, failed or out of attempts.
+
+    ``X_init`` (N, 6): the taught control points, base frame. When resuming, ``X_init``
+    and ``method`` are taken from ``state``. ``max_attempts``: the number of follows that
+    moved the arm allowed in all; a contact on the last one is still corrected for, so that
+    ``corrections`` always equals the number of contacts. When the follower offers
+    ``check`` (or the executor refuses a path), corrected paths the executor cannot execute
+    are re-planned, at most ``max_replans`` times per correction (:func:`_replan`).
+    ``params_for(contacts)``: parameters derived from the contact history (the ``auto``
+    preset), else ``params`` throughout. ``checker``: the dry run to use instead of the
+    follower's ``check`` (e.g. the arm's kinematics, then the executor's).
+    """
+    if max_attempts < 1:
+        raise PlannerError(f"max_attempts must be >= 1, got {max_attempts}")
+    st = state if state is not None else LoopState.start(X_init, method)
+    emit = on_event if on_event is not None else (lambda _e: None)
+    if checker is None:
+        checker = getattr(follower, "check", None)
+    while st.status == "running":
+        if st.phase == "follow":
+            if st.moved_attempts >= max_attempts:
+                st.status = "gave_up"
+                break
+            out = follower.follow(st.X.copy(), st.attempt)
+            rec = AttemptRecord(
+                attempt=st.attempt,
+                reached=bool(out.reached),
+                contact=out.contact is not None,
+                distance_m=float(out.distance_m),
+                n_ctrl=int(st.X.shape[0]),
+                rejected=out.refused is not None,
+            )
+            st.history.append(rec)
+            if out.refused is not None:
+                _on_refused(st, out.refused, max_replans, emit)
+            elif out.reached:
+                st.status = "reached"
+            elif out.contact is None:
+                st.status = "failed"
+                st.reason = "the executor faulted"
+            else:
+                previous = st.X_moved
+                st.X_moved, st.X_init_moved = st.X.copy(), st.X_init.copy()
+                st.contacts.append(out.contact)
+                st.axis_modes.append(st.axis_modes[-1] if st.axis_modes else 0)
+                if method_explores(st) and should_reverse(st.contacts, st.axis_modes):
+                    _next_mode(st, len(st.contacts) - 1, group=True)
+                if (
+                    previous is not None
+                    and repeats_earlier(st.contacts)
+                    and moved_near(previous, st.X, out.contact.position) < STUCK_M
+                ):
+                    _insert_at_contact(st, rec)
+                st.phase = "correct"
+            emit(LoopEvent("followed", st, rec))
+            continue
+        prm = params_for(st.contacts) if params_for is not None else params
+        rep = _replan(st, prm, ik, optimizer, checker, max_replans, emit)
+        rec = _last_moved(st)
+        if rep is None:
+            st.status = "failed"
+            emit(LoopEvent("corrected", st, rec))
+            break
+        rec.cost_before, rec.cost_after = rep.cost_before, rep.cost_after
+        rec.nfev, rec.seconds = rep.nfev, rep.seconds
+        if rep.inserted:  # else keep a point the repeat rule inserted (_insert_at_contact)
+            rec.inserted, rec.insert_index = True, rep.insert_index
+        rec.e_max = rep.e_max
+        st.X, st.X_init = rep.X, rep.X_init
+        st.phase = "follow"
+        st.attempt += 1
+        emit(LoopEvent("corrected", st, rec))
+    emit(LoopEvent("finished", st, st.history[-1] if st.history else None))
+    return LoopResult(st, st.status == "reached", st.corrections, st.moved_attempts)
+
+
+def method_explores(st: LoopState) -> bool:
+    """Rotation exploration applies to the proposed method (the baseline has no moment)."""
+    return st.method == "proposed"
+
+
+def _next_mode(st: LoopState, index: int, *, group: bool) -> bool:
+    """Move contact ``index`` (and, with ``group``, the run of similar contacts before it) to
+    the next axis mode; False when it has tried them all."""
+    mode = st.axis_modes[index]
+    if mode >= MAX_MODE:
+        return False
+    new = mode + 1
+    st.axis_modes[index] = new
+    if group:
+        k = index - 1
+        while k >= 0 and st.axis_modes[k] == mode and _similar(st.contacts[k], st.contacts[k + 1]):
+            st.axis_modes[k] = new
+            k -= 1
+    return True
+
+
+def _similar(a: Contact, b: Contact) -> bool:
+    na, nb = np.linalg.norm(a.moment), np.linalg.norm(b.moment)
+    if na < 1e-9 or nb < 1e-9:
+        return False
+    return float(a.moment @ b.moment / (na * nb)) > SIMILAR_COS
+
+
+def _insert_at_contact(st: LoopState, rec: AttemptRecord) -> None:
+    """The newest contact repeats the one before and the last correction left the path where
+    it was there (it lacks the freedom to move, e.g. next to the fixed start): give the path
+    a control point on the segment that met it (its 6-D neighbour mean, joining X_init as
+    4.5's insertion does) before correcting again."""
+    seg = segment_of(st.X, st.contacts[-1].position)
+    grown = insert_at_segment(st.X, st.X_init, seg)
+    if grown is None:
+        return
+    st.X, st.X_init = grown
+    rec.inserted, rec.insert_index = True, seg + 1
+
+
+def _last_moved(st: LoopState) -> AttemptRecord:
+    """The newest record of a follow that moved (its correction's figures go there), else
+    the newest record."""
+    for r in reversed(st.history):
+        if not r.rejected:
+            return r
+    return st.history[-1]
+
+
+def _on_refused(
+    st: LoopState, refused: Infeasible, max_replans: int, emit: Callable[[LoopEvent], None]
+) -> None:
+    """A path refused before motion: learn its failing pose and re-plan from the last path
+    that moved (or end the run when this correction has used up its re-plans). Its
+    trajectory id is spent: the correction that follows moves on to the next attempt."""
+    rec = _last_moved(st)
+    moved_before = not rec.rejected
+    used = (rec.replans if moved_before else 0) + 1
+    if used > max_replans or st.X_moved is None or not st.contacts:
+        st.status = "failed"
+        st.reason = f"executor refused the path ({refused.kind}): {refused.reason}"
+        return
+    st.avoid.add(refused.pose)
+    st.replans += 1
+    rec.replans = used
+    st.X = st.X_moved.copy()
+    if st.X_init_moved is not None:
+        st.X_init = st.X_init_moved.copy()
+    st.phase = "correct"
+    emit(
+        LoopEvent(
+            "replanned", st, rec,
+            f"re-plan {used}/{max_replans}: executor refused attempt {st.attempt} before "
+            f"moving ({refused.kind})",
+        )
+    )  # fmt: skip
+
+
+def _replan(
+    st: LoopState,
+    params: MethodParams,
+    ik: IK | None,
+    optimizer: Optimizer | None,
+    checker: Checker | None,
+    max_replans: int,
+    emit: Callable[[LoopEvent], None],
+) -> CorrectionReport | None:
+    """Correct ``st.X`` against the contacts, then, while the executor would refuse the
+    result, learn from the refusal and correct again (docs/method.md §9):
+
+    1. every refusal adds its failing pose to the avoided set (planner.guards);
+    2. when the refused correction had turned the object, the latest contact's rotation is
+       explored (planner.explore: the other sense, then other axes);
+    3. the last two re-plans, if still needed, shorten the step instead: the path moved only
+       half, then a quarter of the way from the path that last moved to the optimum.
+
+    Returns the report of the accepted path, or None (``st.reason`` says why) when
+    ``max_replans`` re-plans found nothing the executor accepts.
+    """
+    base = st.X.copy()
+    rec = _last_moved(st)
+
+    def run_correct(insertion: bool = True) -> CorrectionReport:
+        contacts = explored_contacts(st.contacts, st.axis_modes)
+        return correct(
+            base, st.X_init, contacts, params, st.method, ik, optimizer,
+            guards=st.avoid.array(), insertion=insertion,
+        )  # fmt: skip
+
+    def candidate(n: int) -> CorrectionReport:
+        # A deterministic function of the state, so a resumed re-plan proposes the same path.
+        if n <= max_replans - 2:
+            return run_correct()
+        full = run_correct(insertion=False)
+        if full.X_opt.shape != base.shape:
+            return full
+        # Shorten the step from the path that moved towards the optimum (no insertion).
+        share = 0.5 ** (n - (max_replans - 2))
+        X_step = base + share * (full.X_opt - base)
+        return replace(full, X=X_step, X_init=st.X_init.copy(), X_opt=X_step, inserted=False)
+
+    n = rec.replans
+    rep = candidate(n)
+    if checker is None:
+        return rep
+    while True:
+        bad = checker(rep.X, st.attempt + 1)
+        if bad is None:
+            return rep
+        if n >= max_replans:
+            st.reason = (
+                f"no executable correction after {n} re-plans; last refusal "
+                f"({bad.kind}) at sample {bad.sample}: {bad.reason}"
+            )
+            return None
+        n += 1
+        st.replans += 1
+        rec.replans = n
+        st.avoid.add(bad.pose)
+        turned = rotation_change(base, rep.X_opt) >= MIN_TURN_RAD
+        explored = (
+            turned
+            and method_explores(st)
+            and bool(st.contacts)
+            and _next_mode(st, len(st.contacts) - 1, group=False)
+        )
+        emit(
+            LoopEvent(
+                "replanned", st, rec,
+                f"re-plan {n}/{max_replans}: executor would refuse ({bad.kind}) at sample "
+                f"{bad.sample}" + (", trying another rotation" if explored else ""),
+            )
+        )  # fmt: skip
+        rep = candidate(n)

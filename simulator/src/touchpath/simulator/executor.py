@@ -1,0 +1,504 @@
+"""The MuJoCo executor: follows trajectories on the simulated arm and reports contacts.
+
+Behaviour (docs/conventions.md, "Executor behaviour every backend shares"):
+
+* Before anything moves, a trajectory is checked, in this order, and rejected with a reason:
+  non-finite values, a frame other than ``base``, a TCP position outside the workspace
+  (:class:`Workspace`), a TCP speed or rotation rate over the limit, a sample unreachable by
+  IK (or a branch flip), a joint speed over its limit. A rejected trajectory moves no joint.
+* Then the scene is reset (the cart parked again, each attempt meets the same scene) and the
+  arm placed at the IK solution of the first pose (seeded from the task's home joints, so the
+  same path always takes the same branch): in simulation the arm starts every attempt
+  exactly at the start pose.
+* The path is followed at 1 kHz; ``should_stop()`` is polled every tick. When ``|f|`` exceeds
+  the trajectory's threshold the arm stops and the contact (pose relative to R_ref as a
+  rotation vector, wrench, joints, progress, time) is reported after the arm has returned to
+  the start: by a reset of the simulation (``homing="reset"``, default) or by retracing the
+  executed part backwards (``homing="retrace"``), as ``Result.homing`` says.
+* Reaching the end of the path without contact is ``reached``; the arm stays at the goal.
+* A stop request during motion ends the trajectory as ``fault`` (reason says stopped); the arm
+  holds where it stopped.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from typing import Any, Literal, NamedTuple
+
+import numpy as np
+
+from touchpath.bridge.executor import Executor
+from touchpath.protocol.messages import (
+    CheckReply,
+    Command,
+    CommandReply,
+    Contact,
+    ExecutorInfo,
+    ExecutorState,
+    Mode,
+    Result,
+    Trajectory,
+    WorkspaceLimits,
+)
+from touchpath.simulator.arm import DOF, PAPER_ARM, ArmSpec, get_arm
+from touchpath.simulator.follow import follow, retrace, tick_references
+from touchpath.simulator.ik import IKSolver
+from touchpath.simulator.model import ArmModel, build_model
+from touchpath.simulator.pose import (
+    absolute_rotations,
+    quat_xyzw_to_matrix,
+    relative_rotvec,
+    rotation_error,
+)
+from touchpath.simulator.sim import ArmSim
+from touchpath.simulator.validate import (
+    STOPPED_KIND,
+    Verdict,
+    jacobian_margins,
+    validate_trajectory,
+)
+
+__all__ = [
+    "DEFAULT_WORKSPACE",
+    "HOME_Q",
+    "MAX_TCP_ANGULAR_SPEED",
+    "MAX_TCP_SPEED",
+    "MujocoExecutor",
+    "Workspace",
+]
+
+MAX_TCP_SPEED = 1.0  # m/s, the executor's own ceiling whatever the trajectory asks
+MAX_TCP_ANGULAR_SPEED = 2.0  # rad/s
+# A ready pose of the paper's arm: TCP near (0.5, 0, 0.3) m in the base frame, pointing down.
+HOME_Q = PAPER_ARM.home_q
+START_CANDIDATES = 40
+"""Random IK restarts tried for a task's start pose on an arm its file has no seed for."""
+
+HomingMode = Literal["reset", "retrace"]
+
+
+class Workspace(NamedTuple):
+    """Where the TCP may go: a sphere (the arm's reach about the shoulder) above a floor.
+
+    ``center`` (3,) m and ``radius`` m, base frame; ``z_min`` m the lowest TCP height.
+    """
+
+    center: tuple[float, float, float] = (0.0, 0.0, 0.106)
+    radius: float = 0.95
+    z_min: float = 0.0
+
+    def violation(self, positions: np.ndarray) -> str:
+        """Reason string for the first position (M, 3) outside, else ``""``."""
+        dist = np.linalg.norm(positions - np.asarray(self.center), axis=1)  # (M,)
+        out = np.flatnonzero((dist > self.radius) | (positions[:, 2] < self.z_min))
+        if len(out) == 0:
+            return ""
+        k = int(out[0])
+        p = np.round(positions[k], 4).tolist()
+        return (
+            f"outside workspace: sample {k} at {p} m is {dist[k]:.3f} m from the shoulder "
+            f"(reach {self.radius} m) or below z = {self.z_min} m"
+        )
+
+
+DEFAULT_WORKSPACE = Workspace()
+
+
+class _Snapshot(NamedTuple):
+    mode: Mode
+    q: np.ndarray
+    position: np.ndarray
+    rotation: np.ndarray
+    wrench: np.ndarray
+    trajectory_id: str | None
+    progress: float
+    R_ref: np.ndarray  # (3, 3) the frame of the pose's rotation vector
+
+
+def _reject(traj: Trajectory, reason: str, q: np.ndarray) -> Result:
+    return Result(
+        sender="mujoco",
+        trajectory_id=traj.trajectory_id,
+        run_id=traj.run_id,
+        attempt=traj.attempt,
+        outcome="rejected",
+        reason=reason,
+        distance_m=0.0,
+        final_joint_positions=q.tolist(),
+        homing="none",
+    )
+
+
+class MujocoExecutor(Executor):
+    """The simulated arm as an :class:`bridge.executor.Executor`.
+
+    ``scene``: a scene name for ``scenes.task.load_task`` (None: the bare arm over a floor);
+    ``seed`` perturbs the scene and seeds the noise; ``noise_sigma`` (N, N m) is the wrench
+    noise (None: the task's Table 3 level, 0 without a task); ``realtime`` paces motion to the
+    wall clock; ``homing`` is how the arm returns after a contact. ``obstacles`` and
+    ``held_geoms`` (see :func:`simulator.model.build_model`) add test geometry. ``arm``: the
+    robot (``simulator.arm.ARMS`` name or spec; the paper's by default); ``workspace``
+    defaults to that arm's reach about its shoulder.
+    """
+
+    def __init__(
+        self,
+        scene: str | None = None,
+        *,
+        seed: int = 0,
+        noise_sigma: float | None = None,
+        realtime: bool = False,
+        homing: HomingMode = "reset",
+        workspace: Workspace | None = None,
+        max_tcp_speed: float = MAX_TCP_SPEED,
+        obstacles: Any = (),
+        held_geoms: Any = None,
+        arm: str | ArmSpec = PAPER_ARM,
+    ) -> None:
+        if homing not in ("reset", "retrace"):
+            raise ValueError(f"homing must be 'reset' or 'retrace', got {homing!r}")
+        self.realtime = realtime
+        self.homing: HomingMode = homing
+        self.robot = get_arm(arm) if isinstance(arm, str) else arm
+        if workspace is None:
+            paper = self.robot is PAPER_ARM
+            robot = self.robot
+            workspace = DEFAULT_WORKSPACE if paper else Workspace(robot.shoulder, robot.reach_m)
+        self.workspace = workspace
+        self.max_tcp_speed = float(max_tcp_speed)
+        self._extra = {"obstacles": obstacles, "held_geoms": held_geoms, "arm": self.robot}
+        self._lock = threading.RLock()
+        self._stop = threading.Event()
+        self._busy = False
+        self._R_ref = np.eye(3)
+        self.last_timing: dict[str, float] = {}
+        """Wall times of the last accepted trajectory: ``plan_s`` (checks + IK), ``follow_s``
+        (the 1 kHz loop), ``homing_s``, and ``ticks`` (physics steps of the path)."""
+        self._load(scene, seed, noise_sigma)
+
+    # --- scene --------------------------------------------------------------------------
+
+    def _load(self, scene: str | None, seed: int, noise_sigma: float | None) -> None:
+        task = None
+        if scene is not None:
+            from touchpath.scenes.task import load_task  # scenes is light; imported where needed
+
+            task = load_task(scene)
+        sigma = noise_sigma if noise_sigma is not None else (task.noise_sigma if task else 0.0)
+        arm = build_model(task, seed, **self._extra)
+        self.scene = scene
+        self.task = task
+        self.seed = seed
+        self.noise_sigma = float(sigma)
+        self.arm: ArmModel = arm
+        self.sim = ArmSim(arm, noise_sigma=self.noise_sigma, seed=seed)
+        self.ik = IKSolver(arm)
+        self._check_ik = IKSolver(arm)  # the check thread's own: execute's is never shared
+        self.home_q = self._task_start_q()
+        self.start_q = self.home_q.copy()
+        self._reset_to(self.home_q)
+        self._snap("idle", None, 0.0, np.zeros(6))
+
+    def _task_start_q(self) -> np.ndarray:
+        task = self.task
+        home = self.robot.home_q
+        if task is None:
+            return home.copy()
+        R_ref = quat_xyzw_to_matrix(np.asarray(task.reference_quat_xyzw))
+        start = np.asarray(task.control_points[0], dtype=float)
+        R = absolute_rotations(start[3:], R_ref)[0]
+        if self.robot is PAPER_ARM:
+            seed_q = np.asarray(task.ik_seed_joints_rad or home, dtype=float)
+            res = self.ik.solve(start[:3], R, seed_q, restarts=20)
+            return res.q if res.ok else seed_q
+        # The task's ik_seed_joints_rad are the paper arm's joints: search this arm's own.
+        return self._search_start_q(task, start, R)
+
+    def _search_start_q(self, task: Any, start: np.ndarray, R: np.ndarray) -> np.ndarray:
+        """A start configuration for an arm the task file has no seed for: of the IK solutions
+        of the start pose from the ready pose and from random restarts, those from which the
+        whole taught path solves on one branch, the one farthest from a singularity along it
+        (the smallest Jacobian singular value largest); else the one that gets furthest."""
+        from touchpath.simulator.scene_dynamics import spline_poses
+
+        R_ref = quat_xyzw_to_matrix(np.asarray(task.reference_quat_xyzw))
+        path = spline_poses(task.control_points, 60)  # (60, 6)
+        rotations = absolute_rotations(path[:, 3:], R_ref)
+        rng = np.random.default_rng(0)
+        lo, hi = self.robot.joint_limits[:, 0], self.robot.joint_limits[:, 1]
+        best, best_score = self.robot.home_q.copy(), (-1, 0.0)
+        solved = 0
+        for k in range(START_CANDIDATES + 1):
+            seed_q = self.robot.home_q if k == 0 else rng.uniform(lo, hi)
+            res = self.ik.solve(start[:3], R, seed_q)
+            if not res.ok:
+                continue
+            # The same pose with every joint in [-pi, pi] (when the limits allow it): the
+            # most room to the limits of a +-2 pi arm for the corrections to come.
+            wrapped = (res.q + np.pi) % (2 * np.pi) - np.pi
+            q0 = np.where((wrapped >= lo) & (wrapped <= hi), wrapped, res.q)
+            along = self.ik.solve_path(path[:, :3], rotations, q0, first_restarts=0)
+            margin = 0.0
+            if along.ok:
+                solved += 1
+                margin = min(
+                    float(np.linalg.svd(self.ik.jacobian(q), compute_uv=False)[-1]) for q in along.q
+                )
+            score = (len(path) if along.ok else along.failed_index, margin)
+            if score > best_score:
+                best, best_score = q0, score
+            if solved >= 8:
+                break
+        return best
+
+    def _reset_to(self, q: np.ndarray) -> None:
+        self.sim.reset_scene_state()
+        self.sim.set_joints(q)
+
+    # --- Executor interface ---------------------------------------------------------------
+
+    def info(self) -> ExecutorInfo:
+        """Robot name, DOF, joint limits (rad), DH table, max TCP speed, features."""
+        return ExecutorInfo(
+            sender="mujoco",
+            robot=self.robot.robot,
+            dof=DOF,
+            joint_limits=self.robot.joint_limits.tolist(),
+            max_tcp_speed_m_s=self.max_tcp_speed,
+            dh=[list(row) for row in self.robot.dh],
+            features=["reset_scene", "noise", "check"],
+            scene=self.scene,
+            workspace=WorkspaceLimits(
+                center=list(self.workspace.center),
+                radius_m=self.workspace.radius,
+                z_min_m=self.workspace.z_min,
+            ),
+        )
+
+    def configure(self, cmd: Command) -> CommandReply:
+        """Handle ``home``, ``stop`` and ``reset_scene`` (scene, seed, noise_sigma)."""
+
+        def reply(ok: bool, reason: str = "") -> CommandReply:
+            return CommandReply(sender="mujoco", command_id=cmd.command_id, ok=ok, reason=reason)
+
+        if cmd.action == "stop":
+            self.stop()
+            return reply(True)
+        if self._busy:
+            return reply(False, f"busy executing; {cmd.action} refused (send stop first)")
+        if cmd.action == "home":
+            self.home()
+            return reply(True)
+        if cmd.action == "reset_scene":
+            scene = cmd.scene if cmd.scene is not None else self.scene
+            seed = cmd.seed if cmd.seed is not None else self.seed
+            sigma = cmd.noise_sigma if cmd.noise_sigma is not None else self.noise_sigma
+            try:
+                with self._lock:
+                    self._load(scene, seed, sigma)
+            except Exception as exc:  # a bad scene name must not kill the server
+                return reply(False, f"reset_scene failed: {exc}")
+            return reply(True)
+        return reply(False, f"unknown action {cmd.action!r}; valid: home, stop, reset_scene")
+
+    def home(self) -> None:
+        """Return to the start pose of the last trajectory (the task start before any)."""
+        with self._lock:
+            self._stop.clear()
+            self._reset_to(self.start_q)
+            self._snap("idle", None, 0.0, np.zeros(6))
+
+    def stop(self) -> None:
+        """Stop motion at the next tick (the arm holds where it is)."""
+        self._stop.set()
+
+    def state(self) -> ExecutorState:
+        """Latest snapshot: mode, joints, TCP pose (rel. current R_ref), wrench, progress."""
+        s = self._state
+        pose = np.concatenate([s.position, relative_rotvec(s.rotation, s.R_ref)])
+        return ExecutorState(
+            sender="mujoco",
+            mode=s.mode,
+            joint_positions=s.q.tolist(),
+            tcp_pose=pose.tolist(),
+            wrench=s.wrench.tolist(),
+            trajectory_id=s.trajectory_id,
+            progress=s.progress,
+        )
+
+    def _snap(self, mode: Mode, traj_id: str | None, progress: float, wrench: np.ndarray) -> None:
+        # The pose is relative to the trajectory's R_ref while one is running or stopped,
+        # to the identity when idle (ExecutorState's convention).
+        R_ref = self._R_ref if traj_id is not None else np.eye(3)
+        pos, rot = self.sim.tcp()
+        self._state = _Snapshot(mode, self.sim.joints(), pos, rot, wrench, traj_id, progress, R_ref)
+
+    def execute(self, traj: Trajectory, should_stop: Callable[[], bool]) -> Result:
+        """Check, then follow ``traj``; returns the Result (see the module docstring)."""
+        with self._lock:
+            self._busy = True
+            self._stop.clear()
+            try:
+                return self._execute(traj, should_stop)
+            finally:
+                self._busy = False
+
+    def _ik_start(self, traj: Trajectory) -> np.ndarray:
+        """Where path IK starts: the current joints when the path starts where the TCP is (no
+        jump); otherwise the task's home configuration, not wherever the last attempt left the
+        arm, so the same path takes the same branch every time."""
+        poses = np.asarray(traj.poses, dtype=float)
+        quat = np.asarray(traj.reference_quat_xyzw, dtype=float)
+        if not (np.isfinite(poses[0]).all() and np.isfinite(quat).all()):
+            return self.home_q
+        p_now, R_now = self.sim.tcp()
+        R_start = absolute_rotations(poses[0, 3:], quat_xyzw_to_matrix(quat))[0]
+        here = (
+            np.linalg.norm(poses[0, :3] - p_now) < 1e-3
+            and np.linalg.norm(rotation_error(R_start, R_now)) < 1e-3
+        )
+        return self.sim.joints() if here else self.home_q
+
+    def _validate(
+        self, traj: Trajectory, ik: IKSolver, should_stop: Callable[[], bool] | None = None
+    ) -> Verdict:
+        return validate_trajectory(
+            traj,
+            ik,
+            self.workspace,
+            self.max_tcp_speed,
+            MAX_TCP_ANGULAR_SPEED,
+            self._ik_start(traj),
+            should_stop,
+        )
+
+    def check(self, traj: Trajectory) -> CheckReply:
+        """Dry run of every check :meth:`execute` makes, with the check thread's own IK
+        solver (no motion, no change to the arm); margins are the smallest Jacobian singular
+        value per sample."""
+        ik = self._check_ik
+        verdict = self._validate(traj, ik)
+        times = np.asarray(traj.times, dtype=float)
+        if verdict.plan is None:
+            return CheckReply.failed(traj, verdict.sample, verdict.kind, verdict.reason)
+        return CheckReply.passed(traj, jacobian_margins(ik, verdict.plan, times).tolist())
+
+    def _execute(self, traj: Trajectory, should_stop: Callable[[], bool]) -> Result:
+        q_now = self.sim.joints()
+        times = np.asarray(traj.times, dtype=float)  # (M,)
+        t_plan = time.perf_counter()
+
+        def stop_now() -> bool:
+            return self._stop.is_set() or should_stop()
+
+        verdict = self._validate(traj, self.ik, stop_now)  # a stop ends planning too
+        if verdict.kind == STOPPED_KIND:
+            self._snap("stopped", None, 0.0, np.zeros(6))
+            return Result(
+                sender="mujoco",
+                trajectory_id=traj.trajectory_id,
+                run_id=traj.run_id,
+                attempt=traj.attempt,
+                outcome="fault",
+                reason="stopped on request during planning (nothing moved)",
+                distance_m=0.0,
+                final_joint_positions=q_now.tolist(),
+                homing="none",
+            )
+        if verdict.plan is None:
+            return _reject(traj, verdict.reason, q_now)
+        plan = verdict.plan
+        R_ref = quat_xyzw_to_matrix(np.asarray(traj.reference_quat_xyzw, dtype=float))
+
+        # Accepted: place the arm at the start (simulation reset) and follow.
+        self._R_ref = R_ref
+        self.start_q = plan.q[0].copy()
+        self._reset_to(self.start_q)
+        self.sim.sensor.reseed(traj.attempt)
+        _, q_ref, qd_ref = tick_references(plan, self.sim.dt)
+        t_follow = time.perf_counter()
+        T = len(q_ref)
+        M = len(times)
+        tid = traj.trajectory_id
+
+        def on_tick(k: int, wrench: np.ndarray) -> None:
+            self._snap("executing", tid, min(1.0, (k + 1) / T), wrench)
+
+        self._snap("executing", tid, 0.0, np.zeros(6))
+        out = follow(
+            self.sim,
+            q_ref,
+            qd_ref,
+            float(traj.contact_force_threshold_n),
+            stop_now,
+            realtime=self.realtime,
+            on_tick=on_tick,
+        )
+        t_end = time.perf_counter()
+        self.last_timing = {
+            "plan_s": t_follow - t_plan,
+            "follow_s": t_end - t_follow,
+            "homing_s": 0.0,
+            "ticks": float(out.tick + 1),
+        }
+        base: dict[str, Any] = {
+            "sender": "mujoco",
+            "trajectory_id": tid,
+            "run_id": traj.run_id,
+            "attempt": traj.attempt,
+            "distance_m": out.distance_m,
+        }
+        if out.status == "reached":
+            self._snap("idle", None, 0.0, out.wrench)
+            return Result(
+                outcome="reached",
+                final_joint_positions=self.sim.joints().tolist(),
+                homing="none",
+                **base,
+            )
+        # Times reported are the trajectory's own: map back through any slowdown.
+        t_path = float(np.interp(out.time_s, plan.t, plan.t_path))
+        if out.status == "stopped":
+            self._snap("stopped", tid, t_path / times[-1], out.wrench)
+            return Result(
+                outcome="fault",
+                reason=f"stopped on request at t = {t_path:.3f} s (stop or heartbeat lost)",
+                final_joint_positions=self.sim.joints().tolist(),
+                homing="none",
+                **base,
+            )
+        sample = int(np.searchsorted(times, t_path, side="right") - 1)
+        contact = Contact(
+            pose=np.concatenate([out.position, relative_rotvec(out.rotation, R_ref)]).tolist(),
+            wrench=out.wrench.tolist(),
+            joint_positions=out.q.tolist(),
+            progress=min(1.0, max(0.0, sample / (M - 1))),
+            sample_index=max(0, sample),
+            time_s=t_path,
+        )
+        self._snap("homing", tid, t_path / times[-1], out.wrench)
+        homing = self._return_to_start(q_ref, qd_ref, out.tick, stop_now)
+        self.last_timing["homing_s"] = time.perf_counter() - t_end
+        self._snap("idle", None, 0.0, np.zeros(6))
+        return Result(
+            outcome="contact",
+            contact=contact,
+            final_joint_positions=self.sim.joints().tolist(),
+            homing=homing,
+            **base,
+        )
+
+    def _return_to_start(
+        self, q_ref: np.ndarray, qd_ref: np.ndarray, tick: int, stop_now: Callable[[], bool]
+    ) -> Literal["reset", "retrace"]:
+        if self.homing == "retrace":
+            done = retrace(
+                self.sim, q_ref, qd_ref, tick, self.start_q, stop_now, realtime=self.realtime
+            )
+            if done:
+                return "retrace"
+        # Reset (chosen, or a retrace interrupted by stop: the simulation can always reset).
+        self._reset_to(self.start_q)
+        return "reset"
