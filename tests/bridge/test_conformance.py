@@ -36,7 +36,7 @@ DOC_EXECUTOR = Path(__file__).resolve().parents[2] / "tests" / "support" / "doc_
 def test_conformance_passes_against_mock_server_subprocess(
     port: int, spawn: Callable[..., subprocess.Popen[str]]
 ) -> None:
-    """Every conformance check passes against `python -m bridge.mock_server`."""
+    """Every conformance check passes against `python -m touchpath.bridge.mock_server`."""
     server = spawn("-m", "touchpath.bridge.mock_server", "--cell", CELL, "--port", str(port))
     with open_session(make_config(port=port)) as session:
         checks = run_checks(session, CELL, timeout_s=15.0)
@@ -154,7 +154,7 @@ def test_conformance_fails_a_cell_with_two_executors(port: int) -> None:
 def test_the_example_bridge_passes_touchpath_conformance(
     port: int, spawn: Callable[..., subprocess.Popen[str]]
 ) -> None:
-    """docs/bridge.md's example (bridge/example_bridge.py, a vendor-controlled arm in real
+    """docs/bridge.md's example (touchpath.bridge.example_bridge, a vendor-controlled arm in real
     time) passes every rule, the fault rule included; at most about 150 lines."""
     assert len(EXAMPLE.read_text().splitlines()) <= 160
     spawn("-m", "touchpath.bridge.example_bridge", "--cell", CELL, "--port", str(port))

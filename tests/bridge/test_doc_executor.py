@@ -147,7 +147,7 @@ def _loop(
         auto_params(None),
         Follower(),
         max_attempts=20,
-        params_for=lambda c: auto_params(size_from_contacts(c)),
+        params_for=lambda c: auto_params(size_from_contacts(c), measured=False),
     )
     return res.reached, res.state.moved_attempts
 

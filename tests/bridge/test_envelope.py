@@ -1,4 +1,4 @@
-"""The executor's safety envelope (bridge/envelope.py), alone and applied by ExecutorNode."""
+"""The executor's safety envelope (touchpath.bridge.envelope), alone and applied by ExecutorNode."""
 
 from __future__ import annotations
 

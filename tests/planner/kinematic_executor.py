@@ -2,7 +2,7 @@
 
 The held object is a set of points fixed in the TCP frame; at pose [p, r] a point o sits at
 p + R o with R = Rot(r) @ R_ref (docs/conventions.md). The path is sampled as an executor
-would (planner.spline.sample_for_execution); the first sample at which a point lies inside
+would (touchpath.method.spline.sample_for_execution); the first sample at which a point lies inside
 an obstacle is the contact. Each penetrating point pushes back along the normal of the
 nearest face of its box, proportionally to its depth, so the force points out of the
 obstacle; the moment is sum (point - tcp) x force, about the TCP, as the conventions say.

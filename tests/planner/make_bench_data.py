@@ -1,4 +1,5 @@
-"""Write planner/bench_data/*.json: contact histories recorded on the kinematic executor.
+"""Write bench/src/touchpath/bench/bench_data/*.json: contact histories recorded on the kinematic
+executor.
 
 Run from the repository root: ``.venv/bin/python -m tests.planner.make_bench_data``. Each
 file holds the problem of one optimisation as the loop met it: the preset, X_init, the

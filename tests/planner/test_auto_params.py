@@ -1,4 +1,5 @@
-"""The ``auto`` preset (planner.auto_params) and how a job picks it (planner.job): widths
+"""The ``auto`` preset (touchpath.method.auto_params) and how a job picks it
+(touchpath.planner.job): widths
 from the held object's size, or from the contacts' lever arms when the task gives none."""
 
 from __future__ import annotations
@@ -91,8 +92,9 @@ def test_auto_weights_are_part_extractions_with_w_o_from_yarn_cone_removal() -> 
 @pytest.mark.parametrize("size", [None, 0.0, -0.3, math.nan, math.inf])
 def test_auto_without_a_usable_size_uses_the_default_size(size: float | None) -> None:
     """No size, a non-positive one or a non-finite one gives the parameters of the default
-    0.10 m object."""
-    assert auto_params(size) == auto_params(DEFAULT_SIZE_M)
+    0.10 m object, every moment kept (an unknown size sets no lever threshold)."""
+    assert auto_params(size) == auto_params(DEFAULT_SIZE_M, measured=False)
+    assert auto_params(size).min_lever_m == 0.0
     assert DEFAULT_SIZE_M == 0.10
 
 
@@ -234,9 +236,9 @@ def test_auto_task_without_a_held_object_derives_its_parameters_from_the_contact
     assert task_params(task) == auto_params(None, d_g=0.02)
     derive = contact_params(task)
     assert derive is not None
-    assert derive([]) == auto_params(DEFAULT_SIZE_M, d_g=0.02)
+    assert derive([]) == auto_params(DEFAULT_SIZE_M, measured=False, d_g=0.02)
     cs = [_contact([10.0, 0, 0], [0, 0, 3.0]), _contact([0, 2.0, 0], [0.4, 0, 0])]  # 0.3, 0.2
-    assert derive(cs) == auto_params(0.25, d_g=0.02)
+    assert derive(cs) == auto_params(0.25, measured=False, d_g=0.02)
     assert derive(cs).d_r == pytest.approx(0.25)
 
 

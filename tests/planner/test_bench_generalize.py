@@ -10,7 +10,7 @@ from touchpath.scenes.catalog import GENERALIZATION_SCENES
 
 
 def _summary(seed: int, success: bool, corrections: int, **extra) -> dict:
-    # The shape of `touchpath run --json`'s summary (planner.job.summarise), as the bench
+    # The shape of `touchpath run --json`'s summary (touchpath.planner.job.summarise), as the bench
     # stamps it (task, seed, noise).
     status = "reached" if success else "gave_up"
     return {"success": success, "status": status, "corrections": corrections, "seed": seed, **extra}

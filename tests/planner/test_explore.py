@@ -1,4 +1,4 @@
-"""Rotation exploration (planner.explore): the axis each mode makes the cost use, the
+"""Rotation exploration (touchpath.method.explore): the axis each mode makes the cost use, the
 contacts as the cost sees them, and when a streak of contacts says the turn is the wrong way."""
 
 from __future__ import annotations

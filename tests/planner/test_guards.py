@@ -1,4 +1,5 @@
-"""Guards (planner.guards) and their compiled rows in planner.cost_jit: avoided poses, reach
+"""Guards (touchpath.method.guards) and their compiled rows in touchpath.method.cost_jit: avoided
+poses, reach
 sphere and floor as penalties the optimiser sees, zero where the path keeps clear."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The planner's own dry run from the executor's DH table (planner.kinematic_check): silent
+"""The planner's own dry run from the executor's DH table (touchpath.method.kinematic_check): silent
 where the arm has room, a refusal naming the first sample where it has none."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""Re-planning in the correction loop (planner.loop): corrected paths the executor would
+"""Re-planning in the correction loop (touchpath.method.loop): corrected paths the executor would
 refuse (its dry run, or a rejection before motion) are optimised again, never followed."""
 
 from __future__ import annotations

@@ -41,9 +41,12 @@ def test_short_levers_lose_their_moment_and_keep_their_force() -> None:
     assert all(np.array_equal(a.wrench, b.wrench) for a, b in zip(same, [near, far], strict=True))
 
 
-def test_auto_preset_sets_the_lever_threshold_from_the_object_size() -> None:
-    """min_lever_m = MIN_LEVER_FRACTION * L (a quarter of the held object's size)."""
+def test_auto_preset_sets_the_lever_threshold_from_the_held_objects_size_only() -> None:
+    """min_lever_m = MIN_LEVER_FRACTION * L for the held object's size; 0 (every moment kept)
+    for a size estimated from the contacts' lever arms or an unknown size."""
     assert auto_params(SIZE_M).min_lever_m == MIN_LEVER_FRACTION * SIZE_M == 0.05
+    assert auto_params(SIZE_M, measured=False).min_lever_m == 0.0
+    assert auto_params(None).min_lever_m == 0.0
 
 
 def test_a_near_central_hit_is_corrected_without_turning_the_object() -> None:

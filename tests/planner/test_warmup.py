@@ -31,7 +31,8 @@ def test_first_correction_after_warm_up_is_fast() -> None:
 
 
 def test_warmup_module_runs_as_the_docker_build_calls_it() -> None:
-    """`python -m planner.warmup` (the Dockerfile's RUN step) prints its figures as JSON."""
+    """`python -m touchpath.planner.warmup` (the Dockerfile's RUN step) prints its figures as
+    JSON."""
     proc = subprocess.run(
         [sys.executable, "-m", "touchpath.planner.warmup"],
         capture_output=True,

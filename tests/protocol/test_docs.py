@@ -24,7 +24,7 @@ def test_every_example_in_the_doc_is_a_valid_message() -> None:
 
 
 def test_doc_lists_every_key() -> None:
-    """Every key suffix of protocol.keys appears in the doc's key table."""
+    """Every key suffix of touchpath.protocol.keys appears in the doc's key table."""
     text = DOC.read_text()
     cell = "c"
     for key in (

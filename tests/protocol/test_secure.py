@@ -1,5 +1,5 @@
 """--secure: the certificates of `touchpath certs`, Zenoh's mutual TLS and the access-control
-rules of protocol/secure.py, over real Zenoh sessions on loopback (in this process)."""
+rules of touchpath.protocol.secure, over real Zenoh sessions on loopback (in this process)."""
 
 from __future__ import annotations
 
@@ -226,7 +226,8 @@ def test_oversized_messages_are_dropped_in_the_transport(
 
 
 def test_deploy_templates_are_the_generated_ones() -> None:
-    """deploy/zenoh/secure/ holds exactly what `python -m protocol.secure` writes, and each
+    """deploy/zenoh/secure/ holds exactly what `python -m touchpath.protocol.secure` writes, and
+    each
     file is a config Zenoh accepts (paths aside)."""
     folder = REPO / "deploy" / "zenoh" / "secure"
     expected = templates()

@@ -1,4 +1,4 @@
-"""Tests of simulator.scene_dynamics: seeded obstacle jitter and the triggered cart."""
+"""Tests of touchpath.simulator.scene_dynamics: seeded obstacle jitter and the triggered cart."""
 
 import mujoco
 import numpy as np

@@ -1,4 +1,4 @@
-"""Tests of simulator.render and `touchpath render`: PNG output, overlays, CLI errors."""
+"""Tests of touchpath.simulator.render and `touchpath render`: PNG output, overlays, CLI errors."""
 
 import json
 import struct

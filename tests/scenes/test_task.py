@@ -1,4 +1,4 @@
-"""Tests of scenes.task: the task files load, validate, and bad ones fail clearly."""
+"""Tests of touchpath.scenes.task: the task files load, validate, and bad ones fail clearly."""
 
 import json
 import subprocess
@@ -152,7 +152,7 @@ def test_quaternion_is_normalised_and_spec_is_frozen():
 
 
 def test_yarn_cone_matches_its_generator():
-    """The yarn cone in task.json is exactly scenes.shapes.hollow_cone_staves' output."""
+    """The yarn cone in task.json is exactly touchpath.scenes.shapes.hollow_cone_staves' output."""
     task = load_task("yarn_cone_removal")
     want = hollow_cone_staves(
         radius_start=0.05,
@@ -173,7 +173,7 @@ def test_yarn_cone_matches_its_generator():
 
 
 def test_importing_scenes_needs_neither_mujoco_nor_scipy():
-    """scenes.task imports without pulling in MuJoCo or SciPy (protocol-only install)."""
+    """touchpath.scenes.task imports without pulling in MuJoCo or SciPy (protocol-only install)."""
     code = (
         "import sys, touchpath.scenes.task, touchpath.scenes.shapes; "
         "bad = [m for m in ('mujoco', 'scipy') if m in sys.modules]; "

@@ -1,4 +1,4 @@
-"""Tests of simulator.arm: the MuJoCo arm against the DH table of the paper (Table A1)."""
+"""Tests of touchpath.simulator.arm: the MuJoCo arm against the DH table of the paper (Table A1)."""
 
 import mujoco
 import numpy as np

@@ -1,4 +1,4 @@
-"""Tests of simulator.bench: the figures `touchpath bench sim --json` prints."""
+"""Tests of touchpath.bench.simulator: the figures `touchpath bench sim --json` prints."""
 
 from touchpath.bench.simulator import run_bench
 

@@ -1,4 +1,4 @@
-"""Tests of simulator.executor: pre-motion checks, contact, homing, reach, commands."""
+"""Tests of touchpath.simulator.executor: pre-motion checks, contact, homing, reach, commands."""
 
 import time
 

@@ -1,4 +1,5 @@
-"""Tests of simulator.follow: resampling, speed checks, slowdown and per-tick references."""
+"""Tests of touchpath.simulator.follow: resampling, speed checks, slowdown and per-tick
+references."""
 
 import numpy as np
 

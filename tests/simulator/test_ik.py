@@ -1,4 +1,4 @@
-"""Tests of simulator.ik: damped-least-squares IK on the tcp site."""
+"""Tests of touchpath.simulator.ik: damped-least-squares IK on the tcp site."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""Tests of simulator.model: composing the arm with the scenes and their perturbation."""
+"""Tests of touchpath.simulator.model: composing the arm with the scenes and their perturbation."""
 
 import mujoco
 import numpy as np

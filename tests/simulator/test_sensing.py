@@ -1,4 +1,4 @@
-"""Tests of simulator.sensing: the TCP wrench estimated from contact joint torques."""
+"""Tests of touchpath.simulator.sensing: the TCP wrench estimated from contact joint torques."""
 
 import mujoco
 import numpy as np

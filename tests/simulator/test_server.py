@@ -1,4 +1,5 @@
-"""Integration test of simulator.server: `touchpath sim` answers a trajectory over Zenoh."""
+"""Integration test of touchpath.simulator.server: `touchpath sim` answers a trajectory over
+Zenoh."""
 
 from __future__ import annotations
 
@@ -125,7 +126,7 @@ def test_sim_server_answers_a_trajectory_from_another_process():
 
 @pytest.mark.integration
 def test_sim_server_passes_the_bridge_conformance_suite():
-    """Every check of bridge.conformance passes against `touchpath sim` (bare arm)."""
+    """Every check of touchpath.bridge.conformance passes against `touchpath sim` (bare arm)."""
     port = free_loopback_port()
     with _sim_server(port), open_session(make_config(hub=False, port=port)) as session:
         checks = run_checks(session, CELL, timeout_s=30.0)

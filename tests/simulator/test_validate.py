@@ -1,4 +1,4 @@
-"""The MuJoCo executor's dry run (MujocoExecutor.check, simulator.validate): the verdict
+"""The MuJoCo executor's dry run (MujocoExecutor.check, touchpath.simulator.validate): the verdict
 execute would give, the failing sample and its pose, and no motion."""
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ def executor() -> MujocoExecutor:
 
 
 def _trajectory(task: TaskSpec, poses: Array, times: Array, X: Array) -> Trajectory:
-    """A Trajectory as planner.remote.RemoteFollower.build_trajectory makes it."""
+    """A Trajectory as touchpath.planner.remote.RemoteFollower.build_trajectory makes it."""
     return Trajectory(
         sender="planner",
         seq=1,

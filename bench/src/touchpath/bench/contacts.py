@@ -1,7 +1,8 @@
 """`touchpath bench contacts`: how one correction's time grows with the contact history, 1 to
 100 contacts.
 
-Starts from the stored 5-control-point case of ``planner/bench_data/`` (six contacts at a
+Starts from the stored 5-control-point case of ``bench/src/touchpath/bench/bench_data/`` (six
+contacts at a
 slot's entrance) and grows its contact history by seeded copies of its contacts, in one of
 two ways (``--history``, both by default):
 
@@ -19,12 +20,12 @@ two ways (``--history``, both by default):
 For each size it reports, median of ``--repeats`` runs:
 
 * ``seconds``, ``cpu_seconds``, ``nfev``, ``us_per_evaluation`` (= seconds / nfev): one
-  whole correction (``planner.correction.correct`` with the default, compiled optimiser
+  whole correction (``touchpath.method.correction.correct`` with the default, compiled optimiser
   and the paper's budget, insertion test included; compilation excluded by a warm-up). The
   evaluations differ between sizes (the landscape does), so these are not per contact;
 * ``eval_us``, ``eval_cpu_us``: the objective alone per evaluation, at the points that
   optimisation evaluates (recorded once, in order) and from a fresh objective, evaluated in
-  one compiled loop (:meth:`planner.cost_jit.JitCost.many`); the same points for every
+  one compiled loop (:meth:`touchpath.method.cost_jit.JitCost.many`); the same points for every
   repeat, so this is the cost of an evaluation at that contact count.
 
 and per history ``eval_ratio_100_10``, ``eval_us`` at 100 contacts over that at 10 (target

@@ -1,9 +1,9 @@
 """`touchpath bench generalize`: the method on our own task scenes, the ones it was not shown
-(``scenes.catalog.GENERALIZATION_SCENES``, described in scenes/README.md), over the real
+(``touchpath.scenes.catalog.GENERALIZATION_SCENES``, described in scenes/README.md), over the real
 two-process system like `touchpath bench paper`.
 
 For each scene a cell is started with that scene (simulator server + planner service,
-``touchpath.services.start_cell``), and every trial is a `touchpath run` subprocess whose JSON
+``touchpath.cli.services.start_cell``), and every trial is a `touchpath run` subprocess whose JSON
 summary is read back: seeds 0..N-1 noise-free, and with ``--noise`` the same seeds again at
 the scene's ``noise_sigma``. Each run gives up after the task's ``max_attempts`` (20).
 

@@ -1,16 +1,18 @@
 """``touchpath bench optimizer``: seconds per optimisation, fast kernel against a reference.
 
-Replays the stored contact histories in ``planner/bench_data/`` (recorded on the kinematic
+Replays the stored contact histories in ``bench/src/touchpath/bench/bench_data/`` (recorded on the
+kinematic
 test executor; N = 3..8 control points, 1..20 contacts). For each it times one correction's
 optimisation (Nelder-Mead with the paper's budget and tolerances, per-kind simplex), median
 over ``--repeats`` runs, with
 
-* the default optimiser: :class:`planner.optimizer_jit.JitNelderMead` on the compiled
-  objective of :mod:`planner.cost_jit` (``seconds``, ``cpu_seconds``, ``nfev``, ``cost``;
+* the default optimiser: :class:`touchpath.method.optimizer_jit.JitNelderMead` on the compiled
+  objective of :mod:`touchpath.method.cost_jit` (``seconds``, ``cpu_seconds``, ``nfev``, ``cost``;
   also as ``jit_*``);
-* SciPy's Nelder-Mead and :class:`planner.optimizer.LeanNelderMead` on the NumPy kernel of
-  :mod:`planner.cost_kernel` (``scipy_*``, ``lean_*``);
-* SciPy's Nelder-Mead on the direct transcription :func:`planner.cost.reference_cost` (a new
+* SciPy's Nelder-Mead and :class:`touchpath.method.optimizer.LeanNelderMead` on the NumPy kernel of
+  :mod:`touchpath.method.cost_kernel` (``scipy_*``, ``lean_*``);
+* SciPy's Nelder-Mead on the direct transcription :func:`touchpath.method.cost.reference_cost` (a
+new
   SciPy CubicSpline per evaluation, a Python loop over contacts, SciPy Rotation objects;
   ``reference_*``).
 
@@ -20,7 +22,7 @@ optimisation per case is run and not timed, so the timings exclude compilation; 
 warm-up's wall seconds are reported as ``jit_first_call_seconds`` (compilation or cache
 load, plus one optimisation) with ``jit_compiled`` (False when it came from the cache), and
 whether the compiled code was built for 512-bit vectors as ``wide_vectors`` (where the CPU
-has AVX-512, see :mod:`planner.jit_target`).
+has AVX-512, see :mod:`touchpath.method.jit_target`).
 
 Prints a table, or with ``--json`` the document
 ``{"cases": [{"name", "n_ctrl", "n_contacts", "nfev", "cost", "seconds", "cpu_seconds",

@@ -153,7 +153,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main() -> int:
-    """``python -m protocol.bench`` (used for the child process)."""
+    """``python -m touchpath.bench.protocol`` (used for the child process)."""
     parser = argparse.ArgumentParser(prog="touchpath bench bus", description=__doc__)
     add_arguments(parser)
     return run(parser.parse_args())

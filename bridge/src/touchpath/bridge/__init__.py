@@ -1,7 +1,7 @@
 """Hardware-bridge kit: the Executor interface, the node that serves any executor over the
 protocol, a kinematic mock, a client, a hardware template and a conformance check.
 
-Start from ``bridge/template.py``; the contract is docs/protocol.md.
+Start from ``touchpath.bridge.template``; the contract is docs/protocol.md.
 """
 
 from touchpath.bridge.client import ExecutorClient

@@ -1,7 +1,7 @@
 """Conformance check a bridge author runs against a running executor on a cell.
 
     touchpath conformance --cell cell1 [--connect tcp/127.0.0.1:7447]
-    python -m bridge.conformance --cell cell1          (the same, without the CLI)
+    python -m touchpath.bridge.conformance --cell cell1          (the same, without the CLI)
 
 It plays the planner (token + heartbeat as role ``planner``) and checks, in order, one rule
 of docs/protocol.md per line: presence and heartbeat, one executor on the cell, ``info``
@@ -324,7 +324,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``python -m bridge.conformance``."""
+    """Entry point of ``python -m touchpath.bridge.conformance``."""
     parser = argparse.ArgumentParser(
         prog="python -m touchpath.bridge.conformance", description=__doc__
     )

@@ -2,7 +2,8 @@
 
 A trajectory carries its own ``contact_force_threshold_n`` and ``max_tcp_speed_m_s``; a
 planner (or anyone who can publish on the bus) chooses them. The envelope is configured on the
-executor (flags of every executor server, or a JSON file) and :class:`~bridge.node.ExecutorNode`
+executor (flags of every executor server, or a JSON file) and
+:class:`~touchpath.bridge.node.ExecutorNode`
 applies it to every trajectory **before the backend sees it**, so every backend gets it:
 
 * a trajectory longer than ``max_duration_s``, with more than ``max_samples`` samples, or with

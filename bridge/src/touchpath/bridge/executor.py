@@ -1,6 +1,7 @@
 """The one interface every executor backend implements (MuJoCo simulator, real arm, mock).
 
-:class:`bridge.node.ExecutorNode` serves any :class:`Executor` over the protocol, so a backend
+:class:`touchpath.bridge.node.ExecutorNode` serves any :class:`Executor` over the protocol, so a
+backend
 never touches Zenoh: it validates, moves, senses and reports. Threading contract:
 ``execute`` and ``home`` run on the node's worker thread, one at a time; ``stop`` and
 ``state`` may be called from any thread at any moment and must be safe and quick.
@@ -56,7 +57,8 @@ class Executor(ABC):
            motion; when it turns True, halt and return outcome ``fault`` (the node fills in the
            reason) with ``homing="none"``.
         3. When ``|f| > traj.contact_force_threshold_n``: halt, record a
-           :class:`~protocol.messages.Contact` (pose, wrench in base frame at the TCP exerted
+           :class:`~touchpath.protocol.messages.Contact` (pose, wrench in base frame at the TCP
+           exerted
            by the environment on the object, joint positions, progress), return to the start
            pose (retrace the executed part backwards, or reset a simulation) and return outcome
            ``contact`` saying how it homed.

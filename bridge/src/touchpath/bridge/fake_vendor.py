@@ -1,4 +1,4 @@
-"""A stand-in for a robot vendor's controller API, for ``bridge/example_bridge.py``.
+"""A stand-in for a robot vendor's controller API, for ``touchpath.bridge.example_bridge``.
 
 It behaves as arms with their own controller usually do, in their own conventions, which is
 what a bridge has to translate: a path is handed over as a list of absolute TCP targets

@@ -1,8 +1,8 @@
-"""Serve the KinematicMockExecutor over the protocol: ``python -m bridge.mock_server``.
+"""Serve the KinematicMockExecutor over the protocol: ``python -m touchpath.bridge.mock_server``.
 
 A stand-in executor for integration tests and for trying a planner without MuJoCo::
 
-    python -m bridge.mock_server --cell cell1 --box 0.45,-0.5,0,0.6,0.5,1 --time-scale 1
+    python -m touchpath.bridge.mock_server --cell cell1 --box 0.45,-0.5,0,0.6,0.5,1 --time-scale 1
 """
 
 from __future__ import annotations
@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``python -m bridge.mock_server``."""
+    """Entry point of ``python -m touchpath.bridge.mock_server``."""
     parser = argparse.ArgumentParser(
         prog="python -m touchpath.bridge.mock_server", description=__doc__
     )

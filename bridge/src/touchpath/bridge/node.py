@@ -1,13 +1,15 @@
-"""ExecutorNode: serves any :class:`~bridge.executor.Executor` over the touchpath protocol.
+"""ExecutorNode: serves any :class:`~touchpath.bridge.executor.Executor` over the touchpath
+protocol.
 
 Threads, and why:
 
-* Zenoh callbacks only decode and enqueue into an :class:`~protocol.node.Inbox`.
+* Zenoh callbacks only decode and enqueue into an :class:`~touchpath.protocol.node.Inbox`.
 * The *node thread* takes events: answers ``info``/``command`` queries, dedups trajectories by
   id, refuses work while busy, runs the planner-heartbeat watchdog.
 * The *worker thread* runs ``execute``/``home``, which block for the length of a motion.
 * The *state thread* publishes ``ExecutorState`` at ``state_period_s`` (latest-only).
-* :class:`~protocol.liveliness.Presence` keeps the token ``alive/executor`` and the heartbeat.
+* :class:`~touchpath.protocol.liveliness.Presence` keeps the token ``alive/executor`` and the
+heartbeat.
 
 Results are published only once the executor is still again (after homing), so the planner
 may send the next trajectory as soon as it has the result. Faults (stop, watchdog, shutdown,
@@ -122,7 +124,8 @@ class ExecutorNode:
     past results are kept for idempotent re-publication. ``exclusive``: refuse to start when
     another executor's token is on the cell (:class:`CellTakenError`); only tests that need
     two executors on one cell turn it off. ``envelope``: the executor's safety limits
-    (:mod:`bridge.envelope`, default :data:`~bridge.envelope.DEFAULT_ENVELOPE`), checked on
+    (:mod:`touchpath.bridge.envelope`, default
+    :data:`~touchpath.bridge.envelope.DEFAULT_ENVELOPE`), checked on
     every trajectory and dry run before the backend sees it, and never widened by a message.
     """
 

@@ -1,6 +1,6 @@
 """Template of a hardware executor: copy this file, fill in the ``NotImplementedError`` parts.
 
-What you get for free by serving your class with :class:`bridge.node.ExecutorNode`: the
+What you get for free by serving your class with :class:`touchpath.bridge.node.ExecutorNode`: the
 protocol (keys, codec, validation of every message), one-at-a-time execution with ``busy``
 rejection, idempotent results, the state stream, presence and heartbeat, and the watchdog that
 calls :meth:`stop` when the planner's heartbeat goes silent. What stays yours: talking to the
@@ -140,7 +140,7 @@ class HardwareExecutorTemplate(Executor):
 
         SAFETY: keep every check. Add your cell's: tool orientation cones, keep-out zones,
         self-collision, singularity distance. The node has already applied the executor's
-        safety envelope (bridge/envelope.py: duration, sample count, speed; the force
+        safety envelope (touchpath.bridge.envelope: duration, sample count, speed; the force
         threshold lowered to its maximum). ``should_stop()`` is polled along the IK, so a stop
         ends planning at once (failure kind ``stopped``).
         """

@@ -16,7 +16,9 @@ half the object, and a contact concerns the control points within one object len
 weights are Table 1(c)'s (part extraction: orientation on, moderate shape terms) with the
 orientation weight of W at Table 1(b)'s 0.5, between the two tasks that turn the object.
 A contact whose force passes within L / 4 of the TCP gives no orientation term
-(``min_lever_m``, docs/method.md section 11): turning about it cannot free the object.
+(``min_lever_m``, docs/method.md section 11): turning about it cannot free the object. This
+needs L from the held object: L estimated from the lever arms themselves, or the default
+size, keeps every moment.
 
 L comes from the task's ``held_object`` when it is given; a hardware cell may give none,
 and then L is estimated from the contacts themselves: the median lever arm |n| / |f| of the
@@ -71,10 +73,14 @@ MIN_LEVER_FRACTION = 0.25
 (MethodParams.min_lever_m, docs/method.md section 11)."""
 
 
-def auto_params(size_m: float | None, **overrides: Any) -> MethodParams:
+def auto_params(size_m: float | None, *, measured: bool = True, **overrides: Any) -> MethodParams:
     """The ``auto`` parameters for a held object of bounding radius ``size_m`` (m; None:
-    DEFAULT_SIZE_M), with field overrides applied (module docstring)."""
-    L = DEFAULT_SIZE_M if size_m is None or not np.isfinite(size_m) or size_m <= 0 else size_m
+    DEFAULT_SIZE_M), with field overrides applied (module docstring). ``measured``: the size
+    is the object's own (the task's held object); False when it was estimated from the
+    contacts' lever arms, which then keeps every moment (``min_lever_m`` = 0), as does an
+    unknown size."""
+    known = size_m is not None and bool(np.isfinite(size_m)) and size_m > 0
+    L = float(size_m) if known and size_m is not None else DEFAULT_SIZE_M
     clear = float(np.clip(0.5 * L, 0.05, 0.10))
     base = MethodParams(
         alpha=(1, 10, 10, 5),
@@ -93,6 +99,7 @@ def auto_params(size_m: float | None, **overrides: Any) -> MethodParams:
         w_o=0.5,
         d_r=float(np.clip(L, 0.05, 0.30)),
         d_g=0.01,
-        min_lever_m=MIN_LEVER_FRACTION * L,
+        # The rule needs a size that is not itself made of lever arms (contacts) or a guess.
+        min_lever_m=MIN_LEVER_FRACTION * L if known and measured else 0.0,
     )
     return base.replace(**overrides) if overrides else base

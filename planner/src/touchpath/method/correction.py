@@ -66,8 +66,8 @@ def build_method_cost(
 ) -> CostFunction | JitCost | GuardedCost:
     """The objective of ``method`` ("proposed" or "baseline"; the baseline needs ``ik``).
 
-    ``compiled``: the proposed method's objective as :class:`planner.cost_jit.JitCost` (for
-    :class:`planner.optimizer_jit.JitNelderMead`); the baseline's calls a Python IK and is
+    ``compiled``: the proposed method's objective as :class:`touchpath.method.cost_jit.JitCost` (for
+    :class:`touchpath.method.optimizer_jit.JitNelderMead`); the baseline's calls a Python IK and is
     always the NumPy kernel's.
     """
     has_guards = guards is not None and len(guards) > 0
@@ -85,8 +85,8 @@ def build_method_cost(
 
 
 class GuardedCost:
-    """A NumPy objective plus the guards of :mod:`planner.guards` (the compiled objective
-    takes them itself); the interface of :class:`planner.cost_kernel.CostFunction`."""
+    """A NumPy objective plus the guards of :mod:`touchpath.method.guards` (the compiled objective
+    takes them itself); the interface of :class:`touchpath.method.cost_kernel.CostFunction`."""
 
     def __init__(self, cost: CostFunction, guards: Array | None) -> None:
         self.cost = cost
@@ -122,7 +122,7 @@ def correct(
     goal (N = 2) there is nothing to move, so the segment's midpoint is inserted first (into
     X and X_init). Afterwards the insertion test of 4.5 may add one point
     (``params.insertion`` and ``insertion``). ``guards`` (K, 10): rows of
-    :mod:`planner.guards` (refused poses, workspace) added to the objective; none gives the
+    :mod:`touchpath.method.guards` (refused poses, workspace) added to the objective; none gives the
     paper's cost exactly.
     """
     t0 = time.perf_counter()
@@ -139,7 +139,7 @@ def correct(
     opt = optimizer if optimizer is not None else make_optimizer(params)
     # The compiled optimiser runs a compiled objective; given a Python callable (the
     # baseline's) it takes the same steps in Python (LeanNelderMead).
-    # Wrappers (planner.workspace.WorkspaceGuard) say whether their inner optimiser is it.
+    # Wrappers (touchpath.method.workspace.WorkspaceGuard) say whether their inner optimiser is it.
     compiled = isinstance(opt, JitNelderMead) or bool(getattr(opt, "compiled_objective", False))
     cost = build_method_cost(X_init, contacts, params, method, ik, compiled=compiled, guards=guards)
     z0 = cost.pack(X)

@@ -3,7 +3,7 @@
 The functions here transcribe the equations directly, one contact at a time and vectorised
 over evaluation poses only, with SciPy's ``Rotation`` for the rotation maths. They are the
 specification and the reference; the optimiser uses the equivalent fast kernel in
-:mod:`planner.cost_kernel`, built by :func:`build_cost`, which a test holds to these
+:mod:`touchpath.method.cost_kernel`, built by :func:`build_cost`, which a test holds to these
 functions at 1e-9.
 
 Reconstructions (DESIGN.md section 3, ours, not the paper's text): g1^p (the lost (11)-(15)),
@@ -261,7 +261,7 @@ def reference_terms(
 ) -> tuple[float, float, float, float]:
     """(G1, G2, G3, G4) for control points X (N, 6), straight from the equations.
 
-    A fresh SciPy ``CubicSpline`` (not-a-knot, as :mod:`planner.spline`) is built on every
+    A fresh SciPy ``CubicSpline`` (not-a-knot, as :mod:`touchpath.method.spline`) is built on every
     call. ``g1_total`` replaces (8) when given (the baseline passes its joint-space G1).
     """
     X = np.asarray(X, dtype=float)

@@ -1,6 +1,6 @@
 """The compiled objective: L of (7) as numba functions over plain float64 arrays.
 
-The same function as :mod:`planner.cost_kernel` (a test holds the two to 1e-12 relative),
+The same function as :mod:`touchpath.method.cost_kernel` (a test holds the two to 1e-12 relative),
 written as loops that numba compiles once (``cache=True``: the machine code is kept
 in ``__pycache__`` and reloaded by later processes). Everything constant during one
 optimisation is precomputed by :func:`build_jit_cost` into a few arrays:
@@ -20,7 +20,7 @@ w1^o h^p (h^v + h^psi) of (10), (20) in full and raise the pose's running max ov
 contacts (9). With no branch and no call inside (a polynomial ``exp_``, ``sincos_`` and the
 Cephes arctangent ``atan_ratio`` written with selects, integer bit casts for 2^k,
 ``error_model="numpy"``, FMA contraction the only fast-math flag), LLVM vectorises these
-loops, with 512-bit vectors where the CPU has them (:mod:`planner.jit_target`); the C
+loops, with 512-bit vectors where the CPU has them (:mod:`touchpath.method.jit_target`); the C
 library's exp, sin, cos, atan2 and acos, scalar calls, are not used there. Divisions, the
 slowest vector operation, are shared: the two arctangents of a pair take one, and the sum of
 the three sigmoids of (20) another. The kernel's floors are kept: the bump is exp(-700)
@@ -100,7 +100,7 @@ _P_LEN = 20
 _SKIP_MODES = ("never", "auto", "always")
 
 # Columns of the guard array G (K, 10): penalties of ours outside the paper's cost
-# (planner.guards), zero where the path keeps clear of them.
+# (touchpath.method.guards), zero where the path keeps clear of them.
 _G_KIND = 0  # GUARD_AVOID, GUARD_REACH or GUARD_FLOOR
 _G_A = 1  # avoid: pose [x, y, z, rx, ry, rz]; reach: centre [x, y, z], radius; floor: z at 3
 _G_RP = 7  # avoid: radius in position, m
@@ -1067,7 +1067,7 @@ def jit_terms(
 @numba.njit(cache=True)
 def guard_total(nq: int, P: Array, G: Array) -> float:
     """Sum over the guards G (K, 10) and the evaluation poses P[0:6, :nq] of the penalties
-    of planner.guards: an avoided pose, w (1 - d^2)^2 inside its ellipsoid (d^2 = |dp|^2 /
+    of touchpath.method.guards: an avoided pose, w (1 - d^2)^2 inside its ellipsoid (d^2 = |dp|^2 /
     r_p^2 + |dr|^2 / r_o^2 < 1); the reach sphere, w times the distance beyond it (m); the
     floor, w times the depth below it (m)."""
     total = 0.0
@@ -1145,7 +1145,7 @@ def jit_cost_many(
     return out
 
 
-# --- Nelder-Mead (planner.optimizer_jit) ------------------------------------------------
+# --- Nelder-Mead (touchpath.method.optimizer_jit) ------------------------------------------------
 
 
 @numba.njit(cache=True)
@@ -1206,7 +1206,7 @@ def nelder_mead(
     G: Array,
 ) -> tuple[Array, float, int, int, bool]:
     """SciPy's Nelder-Mead on jit_cost(., X, BT, z_init, C, prm, scratch, bnd, G); returns
-    (x, fun, nfev, nit, converged). See :mod:`planner.optimizer_jit`; it lives here so that
+    (x, fun, nfev, nit, converged). See :mod:`touchpath.method.optimizer_jit`; it lives here so that
     numba's cache, invalidated per defining file, never pairs it with a stale objective.
 
     The simplex is kept sorted through an index (``order``) rather than by moving its rows;
@@ -1322,7 +1322,7 @@ def nelder_mead(
 
 class JitCost(PathCoordinates):
     """L(z) of (7) over z = X[1:-1].ravel(), compiled; the interface of
-    :class:`planner.cost_kernel.CostFunction` (``pack``, ``unpack``, ``poses``, ``terms``,
+    :class:`touchpath.method.cost_kernel.CostFunction` (``pack``, ``unpack``, ``poses``, ``terms``,
     call). ``args`` is the tuple of arrays the compiled functions take after z."""
 
     def __init__(
@@ -1454,7 +1454,7 @@ def build_jit_cost(
     guards: Array | None = None,
 ) -> JitCost:
     """The compiled L(X, C) of (7) over the interior control points (see
-    :func:`planner.cost_kernel.build_cost`; no ``g1_override``: the baseline's joint-space
+    :func:`touchpath.method.cost_kernel.build_cost`; no ``g1_override``: the baseline's joint-space
     G1 calls a Python IK and stays with the NumPy kernel), plus ``guards`` (K, 10) rows of
-    :mod:`planner.guards` (None: none, the paper's cost exactly)."""
+    :mod:`touchpath.method.guards` (None: none, the paper's cost exactly)."""
     return JitCost(X_init, contacts, params, guards)

@@ -1,6 +1,6 @@
 """The fast objective: L of (7) over the free variables, every constant precomputed.
 
-Same maths as :mod:`planner.cost` (held to it at 1e-9 by a test), arranged for speed; one
+Same maths as :mod:`touchpath.method.cost` (held to it at 1e-9 by a test), arranged for speed; one
 evaluation is a fixed sequence of about fifty NumPy operations on (K, N_q) arrays, with no
 Python loop and no SciPy object:
 

@@ -14,7 +14,7 @@ they are parallel or there is no force) and e2 = v^c x e1. Modes only change wha
 sees (:func:`explored_contacts`); the stored contacts stay as measured.
 
 When the loop moves a contact to the next mode, :func:`should_reverse` and the re-plan logic
-of :mod:`planner.loop` decide (docs/method.md §9).
+of :mod:`touchpath.method.loop` decide (docs/method.md §9).
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Penalties of ours outside the paper's cost: poses the executor refused, and its workspace.
 
-A guard is one row of the array the compiled objective takes (``planner.cost_jit.
+A guard is one row of the array the compiled objective takes (``touchpath.method.cost_jit.
 guard_total``), so the optimiser sees it at no Python cost:
 
 * **avoid** a pose the executor refused (its dry-run ``check`` or a ``rejected`` Result named

@@ -1,7 +1,7 @@
 """The machine code numba generates for the compiled objective: vector width.
 
 On CPUs with AVX-512, LLVM's tuning for recent Intel server cores still prefers 256-bit
-vectors ("prefer-256-bit"). The pair loops of :mod:`planner.cost_jit` are long,
+vectors ("prefer-256-bit"). The pair loops of :mod:`touchpath.method.cost_jit` are long,
 branch-free arithmetic over the evaluation poses, and on the 2-core CI machine (an Intel
 Xeon with AVX-512) 512-bit vectors make them about 1.5 times faster (see docs/method.md,
 section 8). :func:`configure` therefore asks numba for the host's own CPU features with

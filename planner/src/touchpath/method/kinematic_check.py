@@ -9,7 +9,7 @@ infeasible where IK (damped least squares, along the path from the arm's configu
 start, so on the executor's branch) fails, where the smallest singular value of the
 geometric Jacobian falls below ``min_sigma``, or where a joint comes within
 ``joint_margin_rad`` of its limit. The loop avoids such poses as it avoids the executor's
-refusals (planner.guards), so where the margins are comfortable it changes nothing.
+refusals (touchpath.method.guards), so where the margins are comfortable it changes nothing.
 """
 
 from __future__ import annotations

@@ -432,9 +432,9 @@ def _replan(
     """Correct ``st.X`` against the contacts, then, while the executor would refuse the
     result, learn from the refusal and correct again (docs/method.md §9):
 
-    1. every refusal adds its failing pose to the avoided set (planner.guards);
+    1. every refusal adds its failing pose to the avoided set (touchpath.method.guards);
     2. when the refused correction had turned the object, the latest contact's rotation is
-       explored (planner.explore: the other sense, then other axes);
+       explored (touchpath.method.explore: the other sense, then other axes);
     3. the last two re-plans, if still needed, shorten the step instead: the path moved only
        half, then a quarter of the way from the path that last moved to the optimum.
 

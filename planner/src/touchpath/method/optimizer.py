@@ -13,8 +13,8 @@ barely moves a zero orientation.
 :class:`LeanNelderMead` is the same algorithm (SciPy's non-adaptive coefficients, same
 ordering, same stopping tests, same budget) without SciPy's per-iteration bookkeeping, for the
 benchmark; both satisfy the :class:`Optimizer` protocol, as does the default,
-:class:`planner.optimizer_jit.JitNelderMead` (the same algorithm compiled with the compiled
-objective of :mod:`planner.cost_jit`).
+:class:`touchpath.method.optimizer_jit.JitNelderMead` (the same algorithm compiled with the compiled
+objective of :mod:`touchpath.method.cost_jit`).
 """
 
 from __future__ import annotations
@@ -219,7 +219,7 @@ class LeanNelderMead:
 
 def make_optimizer(params: MethodParams) -> Optimizer:
     """The optimiser ``params.optimizer`` names: "jit" (the default,
-    :class:`planner.optimizer_jit.JitNelderMead`), "scipy" or "lean"."""
+    :class:`touchpath.method.optimizer_jit.JitNelderMead`), "scipy" or "lean"."""
     if params.optimizer == "jit":
         from touchpath.method.optimizer_jit import JitNelderMead  # imports this module
 

@@ -1,8 +1,8 @@
-"""Nelder-Mead compiled together with the compiled objective of :mod:`planner.cost_jit`.
+"""Nelder-Mead compiled together with the compiled objective of :mod:`touchpath.method.cost_jit`.
 
 :class:`JitNelderMead` runs SciPy's Nelder-Mead (``scipy.optimize.minimize(method=
 "Nelder-Mead")`` with ``adaptive=False``) step for step inside one numba function that
-evaluates :func:`planner.cost_jit.jit_cost` directly, with no Python call per evaluation:
+evaluates :func:`touchpath.method.cost_jit.jit_cost` directly, with no Python call per evaluation:
 
 * coefficients rho = 1, chi = 2, psi = 0.5, sigma = 0.5, and SciPy's arithmetic for each
   trial point (``(1 + rho) xbar - rho x_n`` and so on, ``xbar`` the row sum of the n best
@@ -21,13 +21,13 @@ Ties in the sort are broken by the vertex's place before the sort (a stable sort
 promise above; exact ties between distinct vertices do not occur on the stored problems
 (a test checks nfev and x against SciPy on every one).
 
-The compiled loop itself is :func:`planner.cost_jit.nelder_mead`, in the objective's module
+The compiled loop itself is :func:`touchpath.method.cost_jit.nelder_mead`, in the objective's module
 on purpose: numba's cache is invalidated by a change to the file that defines a function,
 and a cached function carries the compiled code of what it calls, so a Nelder-Mead cached
 from another file would keep running an objective since edited.
 
-An objective that is not a :class:`planner.cost_jit.JitCost` (the baseline's, which calls a
-Python IK) goes through :class:`planner.optimizer.LeanNelderMead`, the same algorithm on a
+An objective that is not a :class:`touchpath.method.cost_jit.JitCost` (the baseline's, which calls a
+Python IK) goes through :class:`touchpath.method.optimizer.LeanNelderMead`, the same algorithm on a
 Python callable.
 """
 
@@ -50,8 +50,8 @@ __all__ = ["JitNelderMead", "jit_compile_stats"]
 
 class JitNelderMead:
     """SciPy's Nelder-Mead compiled with the compiled objective (module docstring);
-    an :class:`planner.optimizer.Optimizer`. A ``fun`` that is not a
-    :class:`planner.cost_jit.JitCost` is minimised by :class:`LeanNelderMead` instead."""
+    an :class:`touchpath.method.optimizer.Optimizer`. A ``fun`` that is not a
+    :class:`touchpath.method.cost_jit.JitCost` is minimised by :class:`LeanNelderMead` instead."""
 
     def minimize(
         self,

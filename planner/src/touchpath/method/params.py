@@ -54,9 +54,9 @@ class MethodParams:
     xatol: float = 1e-4
     simplex: SimplexKind = "per_kind"
     # "jit": SciPy's Nelder-Mead compiled with the compiled objective
-    # (planner.optimizer_jit.JitNelderMead); "scipy": scipy.optimize.minimize(method=
+    # (touchpath.method.optimizer_jit.JitNelderMead); "scipy": scipy.optimize.minimize(method=
     # "Nelder-Mead") on the NumPy kernel; "lean": the same algorithm step for step in Python
-    # (planner.optimizer.LeanNelderMead). All three take the same steps.
+    # (touchpath.method.optimizer.LeanNelderMead). All three take the same steps.
     optimizer: OptimizerKind = "jit"
     step_position_m: float = 0.05
     step_orientation_rad: float = 0.3
@@ -149,7 +149,8 @@ PRESETS: dict[str, MethodParams] = {
 
 
 AUTO = "auto"
-"""The preset for any other task: widths from the held object's size (planner.auto_params)."""
+"""The preset for any other task: widths from the held object's size
+(touchpath.method.auto_params)."""
 
 
 def preset_names() -> list[str]:
@@ -159,7 +160,7 @@ def preset_names() -> list[str]:
 
 def preset(name: str, **overrides: Any) -> MethodParams:
     """Preset ``name`` with optional field overrides (``auto`` at the default object size;
-    a job derives it from the task's held object, planner.job.task_params)."""
+    a job derives it from the task's held object, touchpath.planner.job.task_params)."""
     if name == AUTO:
         from touchpath.method.auto_params import auto_params
 

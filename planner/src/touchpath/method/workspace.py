@@ -49,7 +49,8 @@ class Workspace:
         return out_reach + below
 
     def guard_rows(self) -> Array:
-        """The workspace as compiled-objective guards (planner.guards): reach and floor, shrunk
+        """The workspace as compiled-objective guards (touchpath.method.guards): reach and floor,
+        shrunk
         by the margin, ``PENALTY_PER_M`` per metre of violation per evaluation pose."""
         from touchpath.method.guards import floor_row, reach_row
 
@@ -86,7 +87,8 @@ class WorkspaceGuard:
 
     @property
     def compiled_objective(self) -> bool:
-        """Whether the inner optimiser runs the compiled objective (planner.correction asks)."""
+        """Whether the inner optimiser runs the compiled objective (touchpath.method.correction
+        asks)."""
         from touchpath.method.optimizer_jit import JitNelderMead
 
         return isinstance(self.inner, JitNelderMead)

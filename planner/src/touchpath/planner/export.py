@@ -41,7 +41,8 @@ EXIT_OK, EXIT_ERROR = 0, 2
 FORMAT = "touchpath-export"
 FORMAT_VERSION = 1
 SAMPLE_STEP_M = 0.005
-"""Sample spacing of a resampled path, m: the planner's (planner.remote.RemoteFollower)."""
+"""Sample spacing of a resampled path, m: the planner's
+(touchpath.planner.remote.RemoteFollower)."""
 
 __all__ = [
     "ExportError",

@@ -2,7 +2,8 @@
 executor, persist every step, publish progress, and write the run's summary.
 
 Ordering, so that a planner killed at any instant loses nothing: the trajectory is stored
-before it is sent, the result before the loop sees it (``planner.remote``), and the loop state
+before it is sent, the result before the loop sees it (``touchpath.planner.remote``), and the loop
+state
 after every step (here). A resumed run starts from the newest stored state; an attempt whose
 result is already stored is replayed, not re-executed.
 """
@@ -85,13 +86,13 @@ def held_size_m(task: TaskSpec) -> float | None:
 
 def contact_params(task: TaskSpec) -> Callable[[list[Contact]], MethodParams] | None:
     """For an ``auto`` task without a held object: parameters re-derived from the contacts'
-    lever arms at each correction (planner.auto_params); None otherwise."""
+    lever arms at each correction (touchpath.method.auto_params); None otherwise."""
     if task.params != AUTO or held_size_m(task) is not None:
         return None
     overrides = dict(task.param_overrides)
 
     def derive(contacts: list[Contact]) -> MethodParams:
-        return auto_params(size_from_contacts(contacts), **overrides)
+        return auto_params(size_from_contacts(contacts), measured=False, **overrides)
 
     return derive
 
@@ -278,7 +279,8 @@ def _error_summary(ctx: JobContext, request: JobRequest, error: str) -> dict[str
 
 
 def _workspace_guard(ctx: JobContext, params: MethodParams) -> WorkspaceGuard | None:
-    """Keep corrected paths inside the executor's published workspace (planner.workspace)."""
+    """Keep corrected paths inside the executor's published workspace
+    (touchpath.method.workspace)."""
     info = ctx.link.info(timeout_s=5.0)
     if info is None or info.workspace is None:
         return None
@@ -290,7 +292,7 @@ def _workspace_guard(ctx: JobContext, params: MethodParams) -> WorkspaceGuard | 
 def _checker(ctx: JobContext, task: TaskSpec, follower: RemoteFollower) -> Checker | None:
     """The dry run before each corrected path: the executor's own ``check`` when it offers
     one (it knows its limits best); else the arm's DH kinematics when the executor shares
-    them (planner.kinematic_check); else none (a refusal after sending still re-plans)."""
+    them (touchpath.method.kinematic_check); else none (a refusal after sending still re-plans)."""
     info = ctx.link.info(timeout_s=5.0)
     if info is None:
         return None

@@ -2,7 +2,7 @@
 scene work, where the simulator runs inside the planner's process.
 
 Each trajectory runs synchronously when sent; results are kept by trajectory id, as the
-executor node does, so the same job code (``planner.job``) runs unchanged.
+executor node does, so the same job code (``touchpath.planner.job``) runs unchanged.
 """
 
 from __future__ import annotations
@@ -19,7 +19,8 @@ from touchpath.protocol.messages import (
 
 
 class LocalLink:
-    """``planner.remote.ExecutorLink`` over an in-process :class:`bridge.executor.Executor`."""
+    """``touchpath.planner.remote.ExecutorLink`` over an in-process
+    :class:`touchpath.bridge.executor.Executor`."""
 
     def __init__(self, executor: Executor) -> None:
         self.executor = executor

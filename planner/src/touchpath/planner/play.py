@@ -2,7 +2,8 @@
 
 It replays the run's final path (or attempt K's, ``--attempt K``) exactly as the planner sends
 a path: the spline through the stored control points, sampled and timed by
-:class:`planner.remote.RemoteFollower`, after the same scene set-up as the run (scene, seed and
+:class:`touchpath.planner.remote.RemoteFollower`, after the same scene set-up as the run (scene,
+seed and
 noise, on a simulator; a real arm needs none). On a contact nothing is corrected: the executor
 stops and homes as always, and play reports it.
 

@@ -1,6 +1,6 @@
 """Compile or load the compiled optimiser before anyone waits for it (no cold start).
 
-numba compiles :mod:`planner.cost_jit` on the first call of each function in a process, or
+numba compiles :mod:`touchpath.method.cost_jit` on the first call of each function in a process, or
 loads the machine code from its cache when an earlier process compiled it. Either costs far
 more than a correction (measured on the 2-core development machine: about 7.5 s to compile,
 0.4 s to load from the cache, against 0.01-0.02 s per correction), and without a warm-up the
@@ -10,7 +10,7 @@ the cost at the start point, the insertion test), so every compiled function is 
 
 The planner service calls it before it declares its liveliness token and job queryable, so a
 planner that is seen is a planner that corrects at full speed. The Docker image runs it at
-build time (``python -m planner.warmup``) with ``NUMBA_CACHE_DIR`` inside the image, so a
+build time (``python -m touchpath.planner.warmup``) with ``NUMBA_CACHE_DIR`` inside the image, so a
 container loads the code from the cache instead of compiling it (the cache is keyed by CPU:
 on a host whose CPU differs from the build host's, the service compiles at start-up, still
 before it says it is ready).
@@ -90,7 +90,7 @@ def warm_up(preset_name: str = "part_extraction") -> WarmUp:
 
 
 def main() -> int:
-    """``python -m planner.warmup``: warm numba's cache (the Docker build runs this)."""
+    """``python -m touchpath.planner.warmup``: warm numba's cache (the Docker build runs this)."""
     parser = argparse.ArgumentParser(prog="python -m touchpath.planner.warmup", description=__doc__)
     parser.add_argument("--preset", default="part_extraction", help="Table 1 preset")
     args = parser.parse_args()

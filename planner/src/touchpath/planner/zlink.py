@@ -12,7 +12,7 @@ One executor per cell: two executors on one cell would both run every trajectory
 liveliness tokens share one key (Zenoh reports a key, not how many tokens hold it), so before
 each trajectory the link asks ``executor/info`` of *every* queryable on the cell (replies not
 merged) and refuses to send, naming each executor, when more than one answers
-(:class:`~planner.remote.ExecutorConflictError`).
+(:class:`~touchpath.planner.remote.ExecutorConflictError`).
 """
 
 from __future__ import annotations
@@ -63,7 +63,8 @@ def executor_census(
     session: zenoh.Session, cell: str, timeout_s: float = CENSUS_TIMEOUT_S
 ) -> list[str]:
     """One line per executor answering ``executor/info`` on ``cell``
-    (:func:`protocol.node.describe_executors`): more than one means the planner must not send."""
+    (:func:`touchpath.protocol.node.describe_executors`): more than one means the planner must not
+    send."""
     return describe_executors(session, cell, timeout_s)
 
 
@@ -119,7 +120,7 @@ class ZenohExecutorLink:
     def send_trajectory(self, trajectory: Trajectory) -> None:
         """Publish ``trajectory`` (reliable, blocking under congestion); expect its result.
 
-        Raises :class:`~planner.remote.ExecutorConflictError`, sending nothing, when more
+        Raises :class:`~touchpath.planner.remote.ExecutorConflictError`, sending nothing, when more
         than one executor answers on the cell.
         """
         seen = executor_census(self.session, self.cell)

@@ -97,7 +97,8 @@ class Message(_Strict):
     """Header carried by every message (flat, next to the message's own fields).
 
     In Python every header field has a default, so ``Trajectory(...)`` needs only its own
-    fields; on the wire the codec requires all of them (see ``protocol.codec.HEADER_FIELDS``).
+    fields; on the wire the codec requires all of them (see
+    ``touchpath.protocol.codec.HEADER_FIELDS``).
     """
 
     KIND: ClassVar[str] = ""
@@ -106,7 +107,8 @@ class Message(_Strict):
     sender: str = Field(default="", max_length=256)
     """Name of the sending node (e.g. ``executor``, ``planner``), free text."""
     seq: NonNegativeInt = 0
-    """Per-sender, per-key sequence number, counting from 0 (see ``protocol.node.Sequencer``)."""
+    """Per-sender, per-key sequence number, counting from 0 (see
+    ``touchpath.protocol.node.Sequencer``)."""
     msg_id: Id = Field(default_factory=_new_msg_id)
     """Unique id of this message (uuid4 hex by default)."""
     frame: str = Field(default="base", min_length=1, max_length=64)

@@ -97,7 +97,7 @@ def make_config(
     config.insert_json5("connect/endpoints", json.dumps(list(connect or [hub_endpoint])))
     config.insert_json5("scouting/multicast/enabled", "false")
     # Larger than any protocol payload (4 MiB) plus framing: dropped in the transport, before
-    # it is reassembled or reaches the application (protocol.secure sets the same).
+    # it is reassembled or reaches the application (touchpath.protocol.secure sets the same).
     config.insert_json5("transport/link/rx/max_message_size", str(MAX_MESSAGE_BYTES))
     return config
 
@@ -140,7 +140,7 @@ def add_session_arguments(parser: argparse.ArgumentParser, role: str = "planner"
     """Add the common flags: --cell, --connect, --listen, --port, --zenoh-config, --secure.
 
     ``role`` is whose certificate ``--secure DIR`` uses (planner, executor, operator or
-    monitor; :mod:`protocol.secure`).
+    monitor; :mod:`touchpath.protocol.secure`).
     """
     parser.set_defaults(zenoh_role=role)
     group = parser.add_argument_group("zenoh")

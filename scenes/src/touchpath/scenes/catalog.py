@@ -3,7 +3,7 @@
 The paper's tasks (Fig. 7) carry the paper's figures (``TaskSpec.paper``) and a Table 1 preset
 named after them; the generalization scenes (``scenes/README.md``, "Generalization scenes") are
 our own cells for ``touchpath bench generalize``: no paper figures, the ``"auto"`` preset.
-Together they are every folder :func:`scenes.task.list_scenes` finds (a test checks).
+Together they are every folder :func:`touchpath.scenes.task.list_scenes` finds (a test checks).
 
 Only the standard library here: importing the catalogue loads no task file.
 """

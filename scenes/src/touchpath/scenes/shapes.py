@@ -9,7 +9,7 @@ radius at the slice's mid-height; the bore is the ``n_sides``-gon whose flats li
 ``bore_radius`` (for a tapered bore, ``bore_radius_end`` given: at the bore's radius at the
 slice's mid-height).
 
-The returned dicts are ``HeldGeom`` fields (``scenes.task``): positions in the frame whose
+The returned dicts are ``HeldGeom`` fields (``touchpath.scenes.task``): positions in the frame whose
 origin is on the cone axis at ``z0`` with z along the axis, half-sizes in m, quaternions
 ``[x, y, z, w]``.
 """

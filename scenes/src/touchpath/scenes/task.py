@@ -1,7 +1,9 @@
-"""Task files: ``scenes/<name>/task.json`` read into a validated :class:`TaskSpec`.
+"""Task files: ``scenes/src/touchpath/scenes/<name>/task.json`` read into a validated
+:class:`TaskSpec`.
 
 A task is one of the paper's scenes (Fig. 7) or one of our generalization scenes
-(``scenes.catalog``) with everything the planner and the executor need to run it: the taught
+(``touchpath.scenes.catalog``) with everything the planner and the executor need to run it: the
+taught
 control points, the parameter preset name, the contact threshold, the held object and how the
 scene varies between trials. The format is decided in
 ``docs/conventions.md``; the fields below add what the simulator needs.
@@ -18,7 +20,8 @@ Use::
 
     from touchpath.scenes.task import load_task, list_scenes, scene_xml_path
     task = load_task("part_extraction")          # or a path to a task.json
-    xml = scene_xml_path(task)                   # scenes/part_extraction/scene.xml
+    xml = scene_xml_path(task)                   #
+    scenes/src/touchpath/scenes/part_extraction/scene.xml
 """
 
 from __future__ import annotations
@@ -184,7 +187,8 @@ class TaskSpec(_Strict):
     control_points: list[Pose] = Field(min_length=2)
     """Taught start, via..., goal poses (N x 6, base frame, rotation vectors rel. R_ref)."""
     params: str = "auto"
-    """Name of the parameter preset in ``planner.params``: a Table 1 preset (named after the
+    """Name of the parameter preset in ``touchpath.method.params``: a Table 1 preset (named after
+    the
     paper's scenes) or ``"auto"`` (widths derived from the held object)."""
     param_overrides: dict[str, Any] = Field(default_factory=dict)
     contact_force_threshold_n: float = Field(gt=0.0)

@@ -9,7 +9,7 @@ Modules, from the bottom up:
 * ``sensing``: external joint torques from contact -> TCP wrench, seeded noise.
 * ``sim``: ``ArmSim``, one MjData with the PD servo inputs, sensor and scene dynamics.
 * ``follow``: speed checks, IK plan, per-tick references and the 1 kHz loop.
-* ``executor``: ``MujocoExecutor``, the ``bridge.executor.Executor`` of the simulator.
+* ``executor``: ``MujocoExecutor``, the ``touchpath.bridge.executor.Executor`` of the simulator.
 * ``server``: ``touchpath sim``; ``bench``: ``touchpath bench sim``.
 * ``scene_dynamics``, ``render``, ``render_cli``: the scenes' perturbation, moving cart and
   offscreen rendering (kept with the scenes' owner).

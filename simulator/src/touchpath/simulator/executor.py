@@ -132,14 +132,16 @@ def _reject(traj: Trajectory, reason: str, q: np.ndarray) -> Result:
 
 
 class MujocoExecutor(Executor):
-    """The simulated arm as an :class:`bridge.executor.Executor`.
+    """The simulated arm as an :class:`touchpath.bridge.executor.Executor`.
 
-    ``scene``: a scene name for ``scenes.task.load_task`` (None: the bare arm over a floor);
+    ``scene``: a scene name for ``touchpath.scenes.task.load_task`` (None: the bare arm over a
+    floor);
     ``seed`` perturbs the scene and seeds the noise; ``noise_sigma`` (N, N m) is the wrench
     noise (None: the task's Table 3 level, 0 without a task); ``realtime`` paces motion to the
     wall clock; ``homing`` is how the arm returns after a contact. ``obstacles`` and
-    ``held_geoms`` (see :func:`simulator.model.build_model`) add test geometry. ``arm``: the
-    robot (``simulator.arm.ARMS`` name or spec; the paper's by default); ``workspace``
+    ``held_geoms`` (see :func:`touchpath.simulator.model.build_model`) add test geometry. ``arm``:
+    the
+    robot (``touchpath.simulator.arm.ARMS`` name or spec; the paper's by default); ``workspace``
     defaults to that arm's reach about its shoulder.
     """
 

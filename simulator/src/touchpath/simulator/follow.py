@@ -123,7 +123,7 @@ def plan_joints(
     """IK along the path resampled every ``ik_dt`` s, warm-started from ``q_start`` (6,).
 
     Returns the plan and ``""``, or None and the reason (``unreachable: ...``, or
-    :data:`simulator.ik.STOPPED` when ``should_stop()``, polled per IK node, turned True).
+    :data:`touchpath.simulator.ik.STOPPED` when ``should_stop()``, polled per IK node, turned True).
     """
     t, samples = resample(poses, times, ik_dt)
     rotations = absolute_rotations(samples[:, 3:], R_ref)  # (K, 3, 3)

@@ -1,14 +1,16 @@
 """Compose the MuJoCo model of one task: the arm, the scene's obstacles and the held object.
 
-``build_model(task, seed)`` reads ``scenes/<name>/scene.xml`` (obstacles only; its world frame
-is the robot base frame), adds the arm of :mod:`simulator.arm` at the origin, puts the task's
+``build_model(task, seed)`` reads ``scenes/src/touchpath/scenes/<name>/scene.xml`` (obstacles only;
+its world frame
+is the robot base frame), adds the arm of :mod:`touchpath.simulator.arm` at the origin, puts the
+task's
 held-object geoms on the body ``held_object`` (TCP frame), applies the scene's seeded
 perturbation and returns the compiled model with the indices the simulator needs.
 
 ``build_model(None)`` is the arm over a floor, for tests; ``obstacles=`` and ``held_geoms=``
 add primitives programmatically in either case.
 
-The scene engineer's hooks live in ``simulator/scene_dynamics.py``; when that module defines
+The scene engineer's hooks live in ``touchpath.simulator.scene_dynamics``; when that module defines
 ``perturb_spec(spec, task, rng)`` it is called on the uncompiled spec, and when it defines
 ``make_dynamics(model, data, task)`` the object it returns is stepped by the executor (see
 :class:`SceneDynamics`).
@@ -182,12 +184,12 @@ def build_model(
     held_geoms: Sequence[Any] | None = None,
     arm: ArmSpec = PAPER_ARM,
 ) -> ArmModel:
-    """Build the model of ``task`` (a ``scenes.task.TaskSpec``, or None for arm + floor).
+    """Build the model of ``task`` (a ``touchpath.scenes.task.TaskSpec``, or None for arm + floor).
 
     ``seed`` drives the scene's perturbation (same seed, same obstacle placement).
     ``obstacles`` are extra world geoms (:class:`Primitive`, world frame) and ``held_geoms``
     replaces the task's held object (TCP frame); both exist for tests and tools. ``arm``
-    is the robot (:data:`simulator.arm.ARMS`; the paper's by default).
+    is the robot (:data:`touchpath.simulator.arm.ARMS`; the paper's by default).
     """
     rng = np.random.default_rng(seed)
     if task is None:

@@ -1,7 +1,8 @@
 """Offscreen pictures of a scene: the arm at the start pose, paths and contacts overlaid.
 
 ``render_scene(task, out_png, path_poses=None, contacts=None, seed=0, camera=None)`` writes a
-PNG. The arm comes from ``simulator.model.build_model`` posed by ``simulator.ik`` at the
+PNG. The arm comes from ``touchpath.simulator.model.build_model`` posed by
+``touchpath.simulator.ik`` at the
 task's first control point; if that fails (no arm model, IK does not converge) the picture
 falls back to the obstacles and the held object alone at the start pose. The scene is the
 seeded one (``seed`` perturbs obstacles as in a trial); the cart stands parked.

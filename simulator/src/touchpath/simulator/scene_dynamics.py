@@ -1,6 +1,6 @@
 """What a scene does between trials and during one: seeded obstacle jitter and the moving cart.
 
-Hooks for ``simulator.model.build_model`` and the executor (all frames: ``base`` = MuJoCo
+Hooks for ``touchpath.simulator.model.build_model`` and the executor (all frames: ``base`` = MuJoCo
 world, z up; metres, seconds):
 
 * ``perturb_spec(spec, task, rng)``: on the uncompiled ``MjSpec`` (scene + arm), before
@@ -51,7 +51,7 @@ __all__ = [
     "spline_poses",
 ]
 
-HELD_BODY = "held_object"  # body name simulator.arm gives the TCP-frame object body
+HELD_BODY = "held_object"  # body name touchpath.simulator.arm gives the TCP-frame object body
 TCP_SITE = "tcp"
 
 

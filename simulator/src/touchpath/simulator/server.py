@@ -1,7 +1,8 @@
 """``touchpath sim``: the MuJoCo executor served over Zenoh as the cell's executor.
 
-The server is thin: it builds a :class:`~simulator.executor.MujocoExecutor` for the scene and
-hands it to :class:`bridge.node.ExecutorNode`, which owns every Zenoh entity, the worker
+The server is thin: it builds a :class:`~touchpath.simulator.executor.MujocoExecutor` for the scene
+and
+hands it to :class:`touchpath.bridge.node.ExecutorNode`, which owns every Zenoh entity, the worker
 thread, state publishing and the planner-heartbeat watchdog (it calls ``executor.stop()`` when
 the planner goes silent; ``execute`` polls that every 1 ms tick). The simulator is the cell's
 hub: it listens on ``tcp/127.0.0.1:<port>`` unless told otherwise.
@@ -26,7 +27,7 @@ __all__ = ["add_arguments", "run"]
 log = logging.getLogger("touchpath.sim")
 
 ARM_NAMES = ("paper", "ur5e")
-"""The arms of ``simulator.arm.ARMS`` (named here so that ``--help`` needs no MuJoCo)."""
+"""The arms of ``touchpath.simulator.arm.ARMS`` (named here so that ``--help`` needs no MuJoCo)."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -21,7 +21,7 @@ class ArmSim:
     """Physics of one :class:`ArmModel` at 1 kHz with a :class:`WrenchSensor`.
 
     ``ctrl[:6]`` is the joint position reference and ``ctrl[6:12]`` the joint velocity
-    reference of the PD servo (see :mod:`simulator.arm`).
+    reference of the PD servo (see :mod:`touchpath.simulator.arm`).
     """
 
     def __init__(self, arm: ArmModel, noise_sigma: float = 0.0, seed: int = 0) -> None:
@@ -65,7 +65,7 @@ class ArmSim:
         """Reset the whole MjData (scene bodies included) to the model's initial state."""
         mujoco.mj_resetData(self.model, self.data)
         if self.dynamics is not None and hasattr(self.dynamics, "reset"):
-            self.dynamics.reset(self.data)  # parks the cart (simulator.scene_dynamics)
+            self.dynamics.reset(self.data)  # parks the cart (touchpath.simulator.scene_dynamics)
         mujoco.mj_forward(self.model, self.data)
 
     def step(self, q_ref: np.ndarray, qd_ref: np.ndarray) -> None:

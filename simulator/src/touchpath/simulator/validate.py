@@ -84,7 +84,7 @@ def validate_trajectory(
 ) -> Verdict:
     """Check ``traj`` as the executor does before motion; IK warm-started from ``q_start`` (6,).
 
-    ``workspace`` is a :class:`simulator.executor.Workspace`; ``max_tcp_speed`` (m/s) the
+    ``workspace`` is a :class:`touchpath.simulator.executor.Workspace`; ``max_tcp_speed`` (m/s) the
     executor's own ceiling (the trajectory's ``max_tcp_speed_m_s`` may only lower it).
     ``should_stop()`` is polled along the IK (the long part): when it turns True the verdict
     has kind :data:`STOPPED_KIND` at once.

@@ -6,7 +6,7 @@ What it writes into DIR (keys readable by their owner only)::
     ca.pem  ca.key                 the cell CA (keep ca.key offline once the roles are issued)
     planner.pem  planner.key       one certificate + key per role; the role is the
     executor.pem executor.key      certificate's common name (CN), which the access-control
-    operator.pem operator.key      rules of protocol/secure.py match
+    operator.pem operator.key      rules of touchpath.protocol.secure match
     monitor.pem  monitor.key
     router.pem   router.key        the Zenoh router of the container deployment (CN router)
     cell.json                      the cell name and the roles, for humans and tools
