@@ -112,7 +112,7 @@ def test_moment_makes_the_via_point_turn_about_its_axis_only_with_per_kind_steps
 ) -> None:
     """From a via point at zero orientation, one contact with a moment about z: with steps
     per variable kind the optimiser turns the point about z by more than b_psi; with MATLAB's
-    default simplex it barely turns it at all (DESIGN.md section 3's toy)."""
+    default simplex it barely turns it at all (docs/method.md section 3's toy)."""
     X = _line(3)
     contact = Contact(np.r_[0.3, 0, 0.3, 0, 0, 0], [-10, 0, 0, 0, 0, 2.0])
     params = preset("part_extraction", simplex=simplex, insertion=False)

@@ -6,7 +6,7 @@ specification and the reference; the optimiser uses the equivalent fast kernel i
 :mod:`touchpath.method.cost_kernel`, built by :func:`build_cost`, which a test holds to these
 functions at 1e-9.
 
-Reconstructions (DESIGN.md section 3, ours, not the paper's text): g1^p (the lost (11)-(15)),
+Reconstructions (docs/method.md section 2, ours, not the paper's text): g1^p (the lost (11)-(15)),
 h^v (lost), h^psi (17) with its b_psi, and h^p (18) with its sign turned so that it is large
 near the contact, as the paper describes it.
 
@@ -70,7 +70,7 @@ __all__ = [
 def bump(t: Array) -> Array:
     """C-infinity bump b(t) = exp(1 - 1/(1 - t^2)) for |t| < 1, else 0; b(0) = 1.
 
-    Part of our reconstruction of the lost (11)-(15) (DESIGN.md section 3).
+    Part of our reconstruction of the lost (11)-(15) (docs/method.md section 2).
     """
     t = np.asarray(t, dtype=float)
     out = np.zeros_like(t)
@@ -83,7 +83,7 @@ def plateau_bump(s: Array, beta_p: float, gamma_p: float) -> Array:
     """Plateau bump P(s) along the force: 1 on [-beta_p, 0], falling to 0 over gamma_p on
     either side (s in m, offset along f_hat from the contact; the obstacle is at s < 0).
 
-    Reconstruction of the lost (11)-(15), ours (DESIGN.md section 3).
+    Reconstruction of the lost (11)-(15), ours (docs/method.md section 2).
     """
     s = np.asarray(s, dtype=float)
     t = np.where(s > 0, s / gamma_p, np.where(s < -beta_p, (-beta_p - s) / gamma_p, 0.0))
@@ -94,7 +94,7 @@ def g1_position(p_q: Array, contact: Contact, params: MethodParams) -> Array:
     """Position cost g1^p(p^q, c) = P(s) exp(-rho^2 / sigma_p^2), (M,) for p_q (M, 3) in m.
 
     s = (p^q - p^c) . f_hat is the offset along the force, rho the distance across it.
-    Reconstruction of the lost equations (11)-(15), ours (DESIGN.md section 3). Zero if the
+    Reconstruction of the lost equations (11)-(15), ours (docs/method.md section 2). Zero if the
     contact's force is ~0 (no direction to avoid).
     """
     p_q = np.atleast_2d(np.asarray(p_q, dtype=float))
@@ -138,7 +138,7 @@ def h_v(theta: Array, a_v: float, b_v: float) -> Array:
     """Axis cost h^v = 1 / (1 + exp(-a_v (theta - b_v))), theta the angle (rad) between the
     rotation axis v^q and the moment axis v^c: low when turning about the moment.
 
-    The paper's formula is lost; this logistic is our reconstruction (DESIGN.md section 3).
+    The paper's formula is lost; this logistic is our reconstruction (docs/method.md section 2).
     """
     out: Array = 1.0 / (1.0 + np.exp(-a_v * (np.asarray(theta, dtype=float) - b_v)))
     return out
@@ -164,7 +164,7 @@ def h_p(z: Array, a_p: float, b_p: float) -> Array:
     """Proximity cost h^p = 1 / (1 + exp(a_p (z_o - b_p))) of (18), z_o in m.
 
     (18) as printed has the opposite sign and grows with distance, against its own
-    description; the sign here is our correction (DESIGN.md section 3).
+    description; the sign here is our correction (docs/method.md section 2).
     """
     out: Array = 1.0 / (1.0 + np.exp(a_p * (np.asarray(z, dtype=float) - b_p)))
     return out

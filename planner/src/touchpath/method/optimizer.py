@@ -4,7 +4,7 @@ The paper ran MATLAB's ``fminsearch`` with MaxFunEvals = 2000 D and TolFun = Tol
 SciPy's ``minimize(method="Nelder-Mead")`` has the same algorithm and the same stopping rule
 (``maxfev``, ``fatol``, ``xatol``); we call it with exactly those settings by default.
 
-The initial simplex is ours (DESIGN.md section 3): each variable steps by a length of its own
+The initial simplex is ours (docs/method.md section 3): each variable steps by a length of its own
 kind, ``step_position_m`` for positions and ``step_orientation_rad`` for rotation vectors.
 MATLAB's default (5 % of each non-zero component, 0.00025 for zeros) is kept as
 ``simplex="matlab"`` to show why not: it scales with the distance to the world origin and

@@ -6,7 +6,7 @@ shape g1^p; ``a_v, b_v`` h^v; ``a_psi, b_psi`` h^psi (17); ``a_p, b_p`` h^p (18)
 test (4.5); ``n_q`` the number of evaluation poses. Lengths in m, angles in rad.
 
 Settings not in Table 1: the optimiser's initial simplex steps (``step_position_m``,
-``step_orientation_rad``; DESIGN.md section 3 explains why not MATLAB's default), the
+``step_orientation_rad``; docs/method.md section 3 explains why not MATLAB's default), the
 paper's Nelder-Mead budget and tolerances (5.1), and the baseline's ``sigma_hat`` (5.2).
 """
 
