@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from tests.planner.scenes import slot_scene, straight_path, wall_scene
+from tests.support.scenes import slot_scene, straight_path, wall_scene
 from touchpath.method.loop import LoopEvent, run_correction_loop
 from touchpath.method.params import preset
 

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from tests.planner.scenes import wall_scene
+from tests.support.scenes import wall_scene
 from touchpath.method.contact import Contact
 from touchpath.method.correction import correct
 from touchpath.method.cost_jit import JitCost, build_jit_cost, guard_total

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import NDArray
 
-from tests.planner.kinematic_executor import Box, KinematicExecutor, box_points
+from tests.support.kinematic_executor import Box, KinematicExecutor, box_points
 
 Array = NDArray[np.float64]
 
