@@ -252,13 +252,15 @@ def test_skipping_pairs_keeps_the_cost_bit_for_bit() -> None:
 
 
 def test_contact_bounds_hold_inside_their_region() -> None:
-    """The bound of each contact over a block's region (cost_jit._refresh) is at least the
+    """The bound of each contact over a block's region (skip_jit._refresh) is at least the
     g1 the pair loops compute at every pose inside the region: random blocks of 8 poses
     (spread from 0.1 mm to 10 cm, 10 urad to 1 rad), random contacts near and far, random
     parameters, then poses moved within the region."""
     from scipy.spatial.transform import Rotation
 
-    from touchpath.method import cost_jit as cj
+    from touchpath.method.jit_layout import _BLOCK, _P_ORIENT, _T_ROWS
+    from touchpath.method.pairs_jit import _fill_pose_rows
+    from touchpath.method.skip_jit import _REG_DP, _REG_DR, _inside, _pair, _refresh
 
     rng = np.random.default_rng(16)
     checked = 0
@@ -286,26 +288,26 @@ def test_contact_bounds_hold_inside_their_region() -> None:
             contacts.append(Contact(pose, wrench))
         X_init, _ = _path_and_params("part_extraction", 3)
         jit = build_jit_cost(X_init, contacts, params)
-        orient = jit.prm[cj._P_ORIENT] != 0.0
+        orient = jit.prm[_P_ORIENT] != 0.0
         P = jit.scratch
-        nb = P.shape[1] // cj._BLOCK
-        CT, UB = jit.bnd[: cj._T_ROWS], jit.bnd[cj._T_ROWS : cj._T_ROWS + nb]
-        REG = jit.bnd[cj._T_ROWS + nb : cj._T_ROWS + 2 * nb]
+        nb = P.shape[1] // _BLOCK
+        CT, UB = jit.bnd[: _T_ROWS], jit.bnd[_T_ROWS : _T_ROWS + nb]
+        REG = jit.bnd[_T_ROWS + nb : _T_ROWS + 2 * nb]
         pos = centre + rng.normal(0, 0.05, 3) + rng.normal(0, 10 ** rng.uniform(-4, -1), (8, 3))
         rv = rot + rng.normal(0, 10 ** rng.uniform(-5, 0), (8, 3))
         for sub in range(4):
-            moved = Rotation.from_rotvec(rng.normal(0, 0.5 * cj._REG_DR, (8, 3)))
+            moved = Rotation.from_rotvec(rng.normal(0, 0.5 * _REG_DR, (8, 3)))
             P[:6] = 0.0
-            P[0:3, :8] = (pos + (rng.uniform(-0.5, 0.5, (8, 3)) * cj._REG_DP if sub else 0)).T
+            P[0:3, :8] = (pos + (rng.uniform(-0.5, 0.5, (8, 3)) * _REG_DP if sub else 0)).T
             P[3:6, :8] = (moved * Rotation.from_rotvec(rv)).as_rotvec().T if sub else rv.T
-            cj._fill_pose_rows(P.shape[1], P, orient)
+            _fill_pose_rows(P.shape[1], P, orient)
             if sub == 0:
-                cj._refresh(P, 0, 8, 0, REG, UB, CT, jit.prm, orient, jit.n_contacts)
-            if not cj._inside(P, 0, 8, REG[0]):
+                _refresh(P, 0, 8, 0, REG, UB, CT, jit.prm, orient, jit.n_contacts)
+            if not _inside(P, 0, 8, REG[0]):
                 continue
             for c in range(jit.n_contacts):
                 P[10] = 0.0
-                cj._pair(P, jit.C, c, jit.prm, 0, P.shape[1], orient)
+                _pair(P, jit.C, c, jit.prm, 0, P.shape[1], orient)
                 assert P[10, :8].max() <= UB[0, c]
                 checked += 1
     assert checked > 3000

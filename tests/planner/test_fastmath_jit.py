@@ -8,7 +8,7 @@ import math
 import numba
 import numpy as np
 
-from touchpath.method.cost_jit import SINCOS_MAX_ARG, acos_nn, atan2_nn, exp_, sincos_
+from touchpath.method.fastmath import SINCOS_MAX_ARG, acos_nn, atan2_nn, exp_, sincos_
 
 
 @numba.njit

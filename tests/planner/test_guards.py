@@ -1,6 +1,6 @@
-"""Guards (touchpath.method.guards) and their compiled rows in touchpath.method.cost_jit: avoided
-poses, reach
-sphere and floor as penalties the optimiser sees, zero where the path keeps clear."""
+"""Guards (touchpath.method.guards) and their compiled rows in touchpath.method.objective_jit:
+avoided poses, reach sphere and floor as penalties the optimiser sees, zero where the path
+keeps clear."""
 
 from __future__ import annotations
 
@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from tests.support.scenes import wall_scene
+from touchpath.bench.kinematic_scenes import wall_scene
 from touchpath.method.contact import Contact
 from touchpath.method.correction import correct
-from touchpath.method.cost_jit import JitCost, build_jit_cost, guard_total
+from touchpath.method.cost_jit import JitCost, build_jit_cost
 from touchpath.method.guards import (
     AVOID_GROWTH,
     AVOID_WEIGHT,
@@ -26,6 +26,7 @@ from touchpath.method.guards import (
     no_guards,
     reach_row,
 )
+from touchpath.method.objective_jit import guard_total
 from touchpath.method.optimizer import LeanNelderMead, Optimizer, OptimResult, initial_simplex
 from touchpath.method.optimizer_jit import JitNelderMead
 from touchpath.method.params import MethodParams, preset

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 import scipy.optimize
 
-from touchpath.method import cost_jit
+from touchpath.method import nelder_mead_jit
 from touchpath.method.contact import Contact
 from touchpath.method.correction import correct
 from touchpath.method.cost import build_cost
@@ -39,13 +39,13 @@ def test_default_optimizer_gets_paper_budget_and_tolerances(monkeypatch) -> None
     """correct() with default params runs the compiled Nelder-Mead on the compiled cost with
     maxfev = 2000 D, fatol = xatol = 1e-4 and a per-kind simplex (D = 2 via points)."""
     calls: list[tuple[Any, ...]] = []
-    real = cost_jit.nelder_mead
+    real = nelder_mead_jit.nelder_mead
 
     def spy(simplex, maxfev, fatol, xatol, *args):
         calls.append((simplex, maxfev, fatol, xatol))
         return real(simplex, maxfev, fatol, xatol, *args)
 
-    monkeypatch.setattr(cost_jit, "nelder_mead", spy)
+    monkeypatch.setattr(nelder_mead_jit, "nelder_mead", spy)
     scipy_calls: list[Any] = []
     monkeypatch.setattr(scipy.optimize, "minimize", lambda *a, **k: scipy_calls.append(a))
     assert preset("part_extraction").optimizer == "jit"

@@ -1,6 +1,6 @@
 """Penalties of ours outside the paper's cost: poses the executor refused, and its workspace.
 
-A guard is one row of the array the compiled objective takes (``touchpath.method.cost_jit.
+A guard is one row of the array the compiled objective takes (``touchpath.method.objective_jit.
 guard_total``), so the optimiser sees it at no Python cost:
 
 * **avoid** a pose the executor refused (its dry-run ``check`` or a ``rejected`` Result named
@@ -22,8 +22,8 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from touchpath.method.cost_jit import _G_COLS, GUARD_AVOID, GUARD_FLOOR, GUARD_REACH
 from touchpath.method.errors import PlannerError
+from touchpath.method.jit_layout import _G_COLS, GUARD_AVOID, GUARD_FLOOR, GUARD_REACH
 
 Array = NDArray[np.float64]
 

@@ -2,7 +2,8 @@
 
 :class:`JitNelderMead` runs SciPy's Nelder-Mead (``scipy.optimize.minimize(method=
 "Nelder-Mead")`` with ``adaptive=False``) step for step inside one numba function that
-evaluates :func:`touchpath.method.cost_jit.jit_cost` directly, with no Python call per evaluation:
+evaluates :func:`touchpath.method.objective_jit.jit_cost` directly, with no Python call per
+evaluation:
 
 * coefficients rho = 1, chi = 2, psi = 0.5, sigma = 0.5, and SciPy's arithmetic for each
   trial point (``(1 + rho) xbar - rho x_n`` and so on, ``xbar`` the row sum of the n best
@@ -21,10 +22,11 @@ Ties in the sort are broken by the vertex's place before the sort (a stable sort
 promise above; exact ties between distinct vertices do not occur on the stored problems
 (a test checks nfev and x against SciPy on every one).
 
-The compiled loop itself is :func:`touchpath.method.cost_jit.nelder_mead`, in the objective's module
-on purpose: numba's cache is invalidated by a change to the file that defines a function,
-and a cached function carries the compiled code of what it calls, so a Nelder-Mead cached
-from another file would keep running an objective since edited.
+The compiled loop itself is :func:`touchpath.method.nelder_mead_jit.nelder_mead`. numba's cache
+is invalidated by a change to the file that defines a function, and a cached function
+carries the compiled code of what it calls, so a Nelder-Mead cached from its own file would
+keep running an objective since edited: :mod:`touchpath.method.jit_cache` stamps the cache of
+all the objective's files with one hash of them all.
 
 An objective that is not a :class:`touchpath.method.cost_jit.JitCost` (the baseline's, which calls a
 Python IK) goes through :class:`touchpath.method.optimizer.LeanNelderMead`, the same algorithm on a
@@ -39,7 +41,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from touchpath.method import cost_jit
+from touchpath.method import nelder_mead_jit, objective_jit
 from touchpath.method.cost_jit import JitCost
 from touchpath.method.optimizer import LeanNelderMead, OptimResult
 
@@ -68,7 +70,7 @@ class JitNelderMead:
         sim = np.ascontiguousarray(simplex, dtype=float)
         if sim.shape != (fun.n_free + 1, fun.n_free):
             raise ValueError(f"simplex must be ({fun.n_free + 1}, {fun.n_free}), got {sim.shape}")
-        x, f, nfev, nit, conv = cost_jit.nelder_mead(
+        x, f, nfev, nit, conv = nelder_mead_jit.nelder_mead(
             sim, int(maxfev), float(fatol), float(xatol), *fun.args
         )
         return OptimResult(np.asarray(x), float(f), int(nfev), int(nit), bool(conv))
@@ -77,7 +79,11 @@ class JitNelderMead:
 def jit_compile_stats() -> dict[str, int]:
     """How many of the compiled functions' signatures numba has compiled and how many it
     loaded from its cache in this process (``compiled`` grows when the cache missed)."""
-    funcs: list[Any] = [cost_jit.nelder_mead, cost_jit.jit_cost, cost_jit.jit_terms]
+    funcs: list[Any] = [
+        nelder_mead_jit.nelder_mead,
+        objective_jit.jit_cost,
+        objective_jit.jit_terms,
+    ]
     hits = sum(sum(f.stats.cache_hits.values()) for f in funcs)
     misses = sum(sum(f.stats.cache_misses.values()) for f in funcs)
     return {"loaded": int(hits), "compiled": int(misses)}
