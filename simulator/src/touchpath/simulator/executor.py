@@ -34,7 +34,6 @@ from touchpath.protocol.messages import (
     CheckReply,
     Command,
     CommandReply,
-    Contact,
     ExecutorInfo,
     ExecutorState,
     Mode,
@@ -43,22 +42,21 @@ from touchpath.protocol.messages import (
     WorkspaceLimits,
 )
 from touchpath.simulator.arm import DOF, PAPER_ARM, ArmSpec, get_arm
-from touchpath.simulator.follow import follow, retrace, tick_references
+from touchpath.simulator.follow import FollowOutcome, JointPlan, follow, tick_references
 from touchpath.simulator.ik import IKSolver
 from touchpath.simulator.model import ArmModel, build_model
-from touchpath.simulator.pose import (
-    absolute_rotations,
-    quat_xyzw_to_matrix,
-    relative_rotvec,
-    rotation_error,
-)
+from touchpath.simulator.outcomes import contact_at, rejected, stopped_in_planning
+from touchpath.simulator.pose import quat_xyzw_to_matrix, relative_rotvec
 from touchpath.simulator.sim import ArmSim
+from touchpath.simulator.start_pose import START_CANDIDATES as START_CANDIDATES
+from touchpath.simulator.start_pose import ik_start, reset_to, return_to_start, task_start_q
 from touchpath.simulator.validate import (
     STOPPED_KIND,
     Verdict,
     jacobian_margins,
     validate_trajectory,
 )
+from touchpath.simulator.workspace import DEFAULT_WORKSPACE, Workspace
 
 __all__ = [
     "DEFAULT_WORKSPACE",
@@ -73,37 +71,8 @@ MAX_TCP_SPEED = 1.0  # m/s, the executor's own ceiling whatever the trajectory a
 MAX_TCP_ANGULAR_SPEED = 2.0  # rad/s
 # A ready pose of the paper's arm: TCP near (0.5, 0, 0.3) m in the base frame, pointing down.
 HOME_Q = PAPER_ARM.home_q
-START_CANDIDATES = 40
-"""Random IK restarts tried for a task's start pose on an arm its file has no seed for."""
 
 HomingMode = Literal["reset", "retrace"]
-
-
-class Workspace(NamedTuple):
-    """Where the TCP may go: a sphere (the arm's reach about the shoulder) above a floor.
-
-    ``center`` (3,) m and ``radius`` m, base frame; ``z_min`` m the lowest TCP height.
-    """
-
-    center: tuple[float, float, float] = (0.0, 0.0, 0.106)
-    radius: float = 0.95
-    z_min: float = 0.0
-
-    def violation(self, positions: np.ndarray) -> str:
-        """Reason string for the first position (M, 3) outside, else ``""``."""
-        dist = np.linalg.norm(positions - np.asarray(self.center), axis=1)  # (M,)
-        out = np.flatnonzero((dist > self.radius) | (positions[:, 2] < self.z_min))
-        if len(out) == 0:
-            return ""
-        k = int(out[0])
-        p = np.round(positions[k], 4).tolist()
-        return (
-            f"outside workspace: sample {k} at {p} m is {dist[k]:.3f} m from the shoulder "
-            f"(reach {self.radius} m) or below z = {self.z_min} m"
-        )
-
-
-DEFAULT_WORKSPACE = Workspace()
 
 
 class _Snapshot(NamedTuple):
@@ -115,20 +84,6 @@ class _Snapshot(NamedTuple):
     trajectory_id: str | None
     progress: float
     R_ref: np.ndarray  # (3, 3) the frame of the pose's rotation vector
-
-
-def _reject(traj: Trajectory, reason: str, q: np.ndarray) -> Result:
-    return Result(
-        sender="mujoco",
-        trajectory_id=traj.trajectory_id,
-        run_id=traj.run_id,
-        attempt=traj.attempt,
-        outcome="rejected",
-        reason=reason,
-        distance_m=0.0,
-        final_joint_positions=q.tolist(),
-        homing="none",
-    )
 
 
 class MujocoExecutor(Executor):
@@ -198,66 +153,13 @@ class MujocoExecutor(Executor):
         self.sim = ArmSim(arm, noise_sigma=self.noise_sigma, seed=seed)
         self.ik = IKSolver(arm)
         self._check_ik = IKSolver(arm)  # the check thread's own: execute's is never shared
-        self.home_q = self._task_start_q()
+        self.home_q = task_start_q(self.task, self.robot, self.ik)
         self.start_q = self.home_q.copy()
         self._reset_to(self.home_q)
         self._snap("idle", None, 0.0, np.zeros(6))
 
-    def _task_start_q(self) -> np.ndarray:
-        task = self.task
-        home = self.robot.home_q
-        if task is None:
-            return home.copy()
-        R_ref = quat_xyzw_to_matrix(np.asarray(task.reference_quat_xyzw))
-        start = np.asarray(task.control_points[0], dtype=float)
-        R = absolute_rotations(start[3:], R_ref)[0]
-        if self.robot is PAPER_ARM:
-            seed_q = np.asarray(task.ik_seed_joints_rad or home, dtype=float)
-            res = self.ik.solve(start[:3], R, seed_q, restarts=20)
-            return res.q if res.ok else seed_q
-        # The task's ik_seed_joints_rad are the paper arm's joints: search this arm's own.
-        return self._search_start_q(task, start, R)
-
-    def _search_start_q(self, task: Any, start: np.ndarray, R: np.ndarray) -> np.ndarray:
-        """A start configuration for an arm the task file has no seed for: of the IK solutions
-        of the start pose from the ready pose and from random restarts, those from which the
-        whole taught path solves on one branch, the one farthest from a singularity along it
-        (the smallest Jacobian singular value largest); else the one that gets furthest."""
-        from touchpath.simulator.scene_dynamics import spline_poses
-
-        R_ref = quat_xyzw_to_matrix(np.asarray(task.reference_quat_xyzw))
-        path = spline_poses(task.control_points, 60)  # (60, 6)
-        rotations = absolute_rotations(path[:, 3:], R_ref)
-        rng = np.random.default_rng(0)
-        lo, hi = self.robot.joint_limits[:, 0], self.robot.joint_limits[:, 1]
-        best, best_score = self.robot.home_q.copy(), (-1, 0.0)
-        solved = 0
-        for k in range(START_CANDIDATES + 1):
-            seed_q = self.robot.home_q if k == 0 else rng.uniform(lo, hi)
-            res = self.ik.solve(start[:3], R, seed_q)
-            if not res.ok:
-                continue
-            # The same pose with every joint in [-pi, pi] (when the limits allow it): the
-            # most room to the limits of a +-2 pi arm for the corrections to come.
-            wrapped = (res.q + np.pi) % (2 * np.pi) - np.pi
-            q0 = np.where((wrapped >= lo) & (wrapped <= hi), wrapped, res.q)
-            along = self.ik.solve_path(path[:, :3], rotations, q0, first_restarts=0)
-            margin = 0.0
-            if along.ok:
-                solved += 1
-                margin = min(
-                    float(np.linalg.svd(self.ik.jacobian(q), compute_uv=False)[-1]) for q in along.q
-                )
-            score = (len(path) if along.ok else along.failed_index, margin)
-            if score > best_score:
-                best, best_score = q0, score
-            if solved >= 8:
-                break
-        return best
-
     def _reset_to(self, q: np.ndarray) -> None:
-        self.sim.reset_scene_state()
-        self.sim.set_joints(q)
+        reset_to(self.sim, q)
 
     # --- Executor interface ---------------------------------------------------------------
 
@@ -347,22 +249,6 @@ class MujocoExecutor(Executor):
             finally:
                 self._busy = False
 
-    def _ik_start(self, traj: Trajectory) -> np.ndarray:
-        """Where path IK starts: the current joints when the path starts where the TCP is (no
-        jump); otherwise the task's home configuration, not wherever the last attempt left the
-        arm, so the same path takes the same branch every time."""
-        poses = np.asarray(traj.poses, dtype=float)
-        quat = np.asarray(traj.reference_quat_xyzw, dtype=float)
-        if not (np.isfinite(poses[0]).all() and np.isfinite(quat).all()):
-            return self.home_q
-        p_now, R_now = self.sim.tcp()
-        R_start = absolute_rotations(poses[0, 3:], quat_xyzw_to_matrix(quat))[0]
-        here = (
-            np.linalg.norm(poses[0, :3] - p_now) < 1e-3
-            and np.linalg.norm(rotation_error(R_start, R_now)) < 1e-3
-        )
-        return self.sim.joints() if here else self.home_q
-
     def _validate(
         self, traj: Trajectory, ik: IKSolver, should_stop: Callable[[], bool] | None = None
     ) -> Verdict:
@@ -372,7 +258,7 @@ class MujocoExecutor(Executor):
             self.workspace,
             self.max_tcp_speed,
             MAX_TCP_ANGULAR_SPEED,
-            self._ik_start(traj),
+            ik_start(traj, self.sim, self.home_q),
             should_stop,
         )
 
@@ -396,40 +282,58 @@ class MujocoExecutor(Executor):
             return self._stop.is_set() or should_stop()
 
         verdict = self._validate(traj, self.ik, stop_now)  # a stop ends planning too
-        if verdict.kind == STOPPED_KIND:
-            self._snap("stopped", None, 0.0, np.zeros(6))
-            return Result(
-                sender="mujoco",
-                trajectory_id=traj.trajectory_id,
-                run_id=traj.run_id,
-                attempt=traj.attempt,
-                outcome="fault",
-                reason="stopped on request during planning (nothing moved)",
-                distance_m=0.0,
-                final_joint_positions=q_now.tolist(),
-                homing="none",
-            )
-        if verdict.plan is None:
-            return _reject(traj, verdict.reason, q_now)
+        if verdict.kind == STOPPED_KIND or verdict.plan is None:
+            return self._refusal(traj, verdict, q_now)
         plan = verdict.plan
         R_ref = quat_xyzw_to_matrix(np.asarray(traj.reference_quat_xyzw, dtype=float))
+        q_ref, qd_ref = self._place_at_start(traj, plan, R_ref)
+        t_follow = time.perf_counter()
+        out = self._follow(traj, q_ref, qd_ref, stop_now)
+        t_end = time.perf_counter()
+        self.last_timing = {
+            "plan_s": t_follow - t_plan,
+            "follow_s": t_end - t_follow,
+            "homing_s": 0.0,
+            "ticks": float(out.tick + 1),
+        }
+        return self._ending(traj, plan, R_ref, times, out, (q_ref, qd_ref), stop_now, t_end)
 
-        # Accepted: place the arm at the start (simulation reset) and follow.
+    def _refusal(self, traj: Trajectory, verdict: Verdict, q_now: np.ndarray) -> Result:
+        """The Result of a trajectory that does not move: stopped during planning (a fault),
+        or rejected by a check."""
+        if verdict.kind == STOPPED_KIND:
+            self._snap("stopped", None, 0.0, np.zeros(6))
+            return stopped_in_planning(traj, q_now)
+        return rejected(traj, verdict.reason, q_now)
+
+    def _place_at_start(
+        self, traj: Trajectory, plan: JointPlan, R_ref: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Accepted: place the arm at the start (simulation reset); the per-tick joint
+        references ``(q_ref, qd_ref)`` to follow."""
         self._R_ref = R_ref
         self.start_q = plan.q[0].copy()
         self._reset_to(self.start_q)
         self.sim.sensor.reseed(traj.attempt)
         _, q_ref, qd_ref = tick_references(plan, self.sim.dt)
-        t_follow = time.perf_counter()
+        return q_ref, qd_ref
+
+    def _follow(
+        self,
+        traj: Trajectory,
+        q_ref: np.ndarray,
+        qd_ref: np.ndarray,
+        stop_now: Callable[[], bool],
+    ) -> FollowOutcome:
+        """Run the 1 kHz loop along the references, snapshotting the state every tick."""
         T = len(q_ref)
-        M = len(times)
         tid = traj.trajectory_id
 
         def on_tick(k: int, wrench: np.ndarray) -> None:
             self._snap("executing", tid, min(1.0, (k + 1) / T), wrench)
 
         self._snap("executing", tid, 0.0, np.zeros(6))
-        out = follow(
+        return follow(
             self.sim,
             q_ref,
             qd_ref,
@@ -438,13 +342,21 @@ class MujocoExecutor(Executor):
             realtime=self.realtime,
             on_tick=on_tick,
         )
-        t_end = time.perf_counter()
-        self.last_timing = {
-            "plan_s": t_follow - t_plan,
-            "follow_s": t_end - t_follow,
-            "homing_s": 0.0,
-            "ticks": float(out.tick + 1),
-        }
+
+    def _ending(
+        self,
+        traj: Trajectory,
+        plan: JointPlan,
+        R_ref: np.ndarray,
+        times: np.ndarray,
+        out: FollowOutcome,
+        refs: tuple[np.ndarray, np.ndarray],
+        stop_now: Callable[[], bool],
+        t_end: float,
+    ) -> Result:
+        """The Result of a followed trajectory: reached, stopped (a fault), or a contact,
+        reported once the arm is back at the start."""
+        tid = traj.trajectory_id
         base: dict[str, Any] = {
             "sender": "mujoco",
             "trajectory_id": tid,
@@ -471,17 +383,11 @@ class MujocoExecutor(Executor):
                 homing="none",
                 **base,
             )
-        sample = int(np.searchsorted(times, t_path, side="right") - 1)
-        contact = Contact(
-            pose=np.concatenate([out.position, relative_rotvec(out.rotation, R_ref)]).tolist(),
-            wrench=out.wrench.tolist(),
-            joint_positions=out.q.tolist(),
-            progress=min(1.0, max(0.0, sample / (M - 1))),
-            sample_index=max(0, sample),
-            time_s=t_path,
-        )
+        contact = contact_at(out, t_path, times, R_ref)
         self._snap("homing", tid, t_path / times[-1], out.wrench)
-        homing = self._return_to_start(q_ref, qd_ref, out.tick, stop_now)
+        homing = return_to_start(
+            self.sim, self.homing, self.start_q, *refs, out.tick, stop_now, self.realtime
+        )
         self.last_timing["homing_s"] = time.perf_counter() - t_end
         self._snap("idle", None, 0.0, np.zeros(6))
         return Result(
@@ -491,16 +397,3 @@ class MujocoExecutor(Executor):
             homing=homing,
             **base,
         )
-
-    def _return_to_start(
-        self, q_ref: np.ndarray, qd_ref: np.ndarray, tick: int, stop_now: Callable[[], bool]
-    ) -> Literal["reset", "retrace"]:
-        if self.homing == "retrace":
-            done = retrace(
-                self.sim, q_ref, qd_ref, tick, self.start_q, stop_now, realtime=self.realtime
-            )
-            if done:
-                return "retrace"
-        # Reset (chosen, or a retrace interrupted by stop: the simulation can always reset).
-        self._reset_to(self.start_q)
-        return "reset"
