@@ -291,7 +291,7 @@ def test_contact_bounds_hold_inside_their_region() -> None:
         orient = jit.prm[_P_ORIENT] != 0.0
         P = jit.scratch
         nb = P.shape[1] // _BLOCK
-        CT, UB = jit.bnd[: _T_ROWS], jit.bnd[_T_ROWS : _T_ROWS + nb]
+        CT, UB = jit.bnd[:_T_ROWS], jit.bnd[_T_ROWS : _T_ROWS + nb]
         REG = jit.bnd[_T_ROWS + nb : _T_ROWS + 2 * nb]
         pos = centre + rng.normal(0, 0.05, 3) + rng.normal(0, 10 ** rng.uniform(-4, -1), (8, 3))
         rv = rot + rng.normal(0, 10 ** rng.uniform(-5, 0), (8, 3))
