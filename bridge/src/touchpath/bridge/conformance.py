@@ -94,6 +94,177 @@ def too_fast_trajectory(base: Trajectory) -> Trajectory:
     )
 
 
+class _Rules:
+    """The conformance rules, one method each, against the executor of ``cell`` through
+    ``client``; each returns a detail line or raises (see :func:`run_checks`)."""
+
+    def __init__(
+        self,
+        session: zenoh.Session,
+        cell: str,
+        client: ExecutorClient,
+        timeout_s: float,
+        ref_quat_xyzw: Sequence[float],
+        up_m: float,
+    ) -> None:
+        self.session = session
+        self.cell = cell
+        self.client = client
+        self.timeout_s = timeout_s
+        self.ref_quat_xyzw = ref_quat_xyzw
+        self.up_m = up_m
+        self.harmless: list[Trajectory] = []
+        """The harmless trajectory once it has run (later rules resend or reuse it)."""
+
+    def presence(self) -> str:
+        if not self.client.wait_executor(self.timeout_s):
+            raise AssertionError("no alive/executor token with heartbeat and trajectory subscriber")
+        age = self.client.executor.heartbeat_age()
+        return f"token present, heartbeat age {age:.3f} s"
+
+    def one_executor(self) -> str:
+        seen = describe_executors(self.session, self.cell, self.timeout_s)
+        assert len(seen) == 1, f"{len(seen)} executors answer on the cell: {seen}"
+        return seen[0]
+
+    def info(self) -> str:
+        i = self.client.info(self.timeout_s)
+        assert i.protocol_version == PROTOCOL_VERSION
+        assert len(i.joint_limits) == i.dof
+        return f"{i.robot}, dof {i.dof}, {i.max_tcp_speed_m_s} m/s, features {i.features}"
+
+    def finalised(self) -> str:
+        # A get ends with the replier's final message, sent when it drops the query; one
+        # kept alive (e.g. queued after replying) leaves every client waiting its timeout.
+        t0 = time.monotonic()
+        replies = list(self.session.get(keys.info(self.cell), timeout=self.timeout_s))
+        took = time.monotonic() - t0
+        assert replies, "no reply"
+        assert took < min(1.0, self.timeout_s / 2), (
+            f"the info query ended after {took:.2f} s: the executor does not drop "
+            "(finalise) queries after replying"
+        )
+        return f"info query finished in {took * 1000:.0f} ms"
+
+    def state_stream(self) -> str:
+        first = self.client.latest_state(self.timeout_s)
+        t0 = time.monotonic()
+        n0 = self.client.states_received
+        self.client.wait_state(lambda s: s.seq >= first.seq + 10, self.timeout_s)
+        rate = (self.client.states_received - n0) / max(time.monotonic() - t0, 1e-6)
+        assert first.mode in ("idle", "stopped"), f"executor not idle: {first.mode}"
+        return f"mode {first.mode}, about {rate:.0f} Hz"
+
+    def harmless_run(self) -> str:
+        traj = harmless_trajectory(
+            self.client.latest_state(self.timeout_s), self.ref_quat_xyzw, self.up_m
+        )
+        self.harmless.append(traj)
+        result = self.client.run(traj, self.timeout_s + traj.times[-1])
+        assert result.trajectory_id == traj.trajectory_id
+        assert (result.run_id, result.attempt) == (traj.run_id, traj.attempt)
+        assert result.outcome in ("reached", "contact"), f"{result.outcome}: {result.reason}"
+        return f"outcome {result.outcome}, distance {result.distance_m:.4f} m"
+
+    def resend(self) -> str:
+        assert self.harmless, "no harmless trajectory ran"
+        t0 = time.monotonic()
+        again = self.client.run(self.harmless[0], self.timeout_s)
+        took = time.monotonic() - t0
+        assert again.trajectory_id == self.harmless[0].trajectory_id
+        assert took < self.harmless[0].times[-1], f"took {took:.2f} s: did it move again?"
+        return f"cached result in {took * 1000:.0f} ms"
+
+    def invalid(self) -> str:
+        base = (
+            self.harmless[0] if self.harmless else harmless_trajectory(self.client.latest_state())
+        )
+        bad = too_fast_trajectory(base)
+        result = self.client.run(bad, self.timeout_s)
+        assert result.outcome == "rejected", f"outcome {result.outcome}, expected rejected"
+        assert result.reason, "rejection without a reason"
+        assert result.distance_m == 0.0, f"moved {result.distance_m} m before rejecting"
+        return f"rejected: {result.reason}"
+
+    def dry_run(self) -> str:
+        features = self.client.info(self.timeout_s).features
+        if "check" not in features:
+            return "no 'check' in features: dry run not offered (optional)"
+        base = (
+            self.harmless[0] if self.harmless else harmless_trajectory(self.client.latest_state())
+        )
+        before = self.client.latest_state(self.timeout_s).joint_positions
+        bad = too_fast_trajectory(base).model_copy(update={"trajectory_id": "conf-check-bad"})
+        reply = self.client.check(bad, self.timeout_s)
+        assert reply.trajectory_id == bad.trajectory_id, "reply for another trajectory"
+        assert not reply.ok, "a too-fast trajectory passed the check"
+        kind = reply.reason_kind
+        assert kind in ("speed", "workspace"), f"reason_kind {kind}: 1 m in 1 ms is speed"
+        assert reply.sample_index is not None and reply.pose is not None
+        good = base.model_copy(update={"trajectory_id": "conf-check-good"})
+        ok = self.client.check(good, self.timeout_s)
+        assert ok.ok, f"the harmless trajectory failed the check: {ok.reason}"
+        after = self.client.latest_state(self.timeout_s).joint_positions
+        moved = max(abs(a - b) for a, b in zip(before, after, strict=True))
+        assert moved < 1e-4, f"joints moved {moved:.2g} rad during check"
+        return f"too fast: {kind} at sample {reply.sample_index}; harmless: ok"
+
+    def junk(self) -> str:
+        self.client.send_raw(b"\xc1 not msgpack")
+        self.client.send_raw(json.dumps({"kind": "trajectory"}).encode())
+        self.client.info(self.timeout_s)
+        return "still answering after junk"
+
+    def empty_command(self) -> str:
+        t0 = time.monotonic()
+        replies = list(self.session.get(keys.command(self.cell), timeout=self.timeout_s))
+        took = time.monotonic() - t0
+        assert replies, f"no reply within {took:.1f} s"
+        assert replies[0].err is not None, "answered as if it were a command"
+        return "reply error: " + replies[0].err.payload.to_bytes().decode(errors="replace")
+
+    def fault_not_cached(self) -> str:
+        state = self.client.latest_state(self.timeout_s)
+        traj = harmless_trajectory(state, self.ref_quat_xyzw, self.up_m)
+        self.client.send(traj)
+        deadline = time.monotonic() + self.timeout_s
+        while True:  # until the move is seen executing (or has already ended)
+            st = self.client.latest_state(self.timeout_s)
+            if st.mode == "executing" and st.trajectory_id == traj.trajectory_id:
+                break
+            try:
+                done = self.client.wait_result(traj.trajectory_id, 0.01)
+            except TimeoutError:
+                assert time.monotonic() < deadline, "the harmless move was never executing"
+                continue
+            return (
+                f"not tested: the move ended ({done.outcome}) before a stop could be sent "
+                "(an executor faster than real time); run it in real time to test this"
+            )
+        stopped = self.client.command("stop", self.timeout_s)
+        assert stopped.ok, stopped.reason
+        first = self.client.wait_result(traj.trajectory_id, self.timeout_s + traj.times[-1])
+        assert first.outcome == "fault", f"stop during motion gave {first.outcome}"
+        home = self.client.command("home", self.timeout_s + 2 * traj.times[-1])
+        assert home.ok, f"home refused: {home.reason}"
+        try:
+            self.client.wait_state(lambda st: st.mode == "idle", self.timeout_s)
+        except TimeoutError:
+            mode = self.client.latest_state(self.timeout_s).mode
+            raise AssertionError(f"mode {mode} after home, expected idle") from None
+        again = self.client.run(traj, self.timeout_s + traj.times[-1])
+        assert again.outcome in ("reached", "contact"), (
+            f"resend after home gave {again.outcome} ({again.reason}): a fault must not be cached"
+        )
+        return f"fault ({first.reason}); home; the same id then {again.outcome}"
+
+    def stop(self) -> str:
+        reply = self.client.command("stop", self.timeout_s, command_id="conformance-stop")
+        assert reply.command_id == "conformance-stop"
+        assert reply.ok, reply.reason
+        return "stop acknowledged"
+
+
 def run_checks(
     session: zenoh.Session,
     cell: str,
@@ -114,182 +285,26 @@ def run_checks(
             return False
 
     with ExecutorClient(session, cell, sender="conformance") as client:
-
-        def presence() -> str:
-            if not client.wait_executor(timeout_s):
-                raise AssertionError(
-                    "no alive/executor token with heartbeat and trajectory subscriber"
-                )
-            age = client.executor.heartbeat_age()
-            return f"token present, heartbeat age {age:.3f} s"
-
-        if not check("presence and heartbeat", presence):
+        rules = _Rules(session, cell, client, timeout_s, ref_quat_xyzw, up_m)
+        if not check("presence and heartbeat", rules.presence):
             return checks
         # The executor must hear our planner heartbeat before it moves.
         time.sleep(0.3)  # two heartbeat periods: let it see us (there is no ack to wait on)
-
-        def one_executor() -> str:
-            seen = describe_executors(session, cell, timeout_s)
-            assert len(seen) == 1, f"{len(seen)} executors answer on the cell: {seen}"
-            return seen[0]
-
-        check("one executor on the cell", one_executor)
-
-        def info() -> str:
-            i = client.info(timeout_s)
-            assert i.protocol_version == PROTOCOL_VERSION
-            assert len(i.joint_limits) == i.dof
-            return f"{i.robot}, dof {i.dof}, {i.max_tcp_speed_m_s} m/s, features {i.features}"
-
-        check("info answers", info)
-
-        def finalised() -> str:
-            # A get ends with the replier's final message, sent when it drops the query; one
-            # kept alive (e.g. queued after replying) leaves every client waiting its timeout.
-            t0 = time.monotonic()
-            replies = list(session.get(keys.info(cell), timeout=timeout_s))
-            took = time.monotonic() - t0
-            assert replies, "no reply"
-            assert took < min(1.0, timeout_s / 2), (
-                f"the info query ended after {took:.2f} s: the executor does not drop "
-                "(finalise) queries after replying"
-            )
-            return f"info query finished in {took * 1000:.0f} ms"
-
-        check("queries are finalised after the reply", finalised)
-
-        def state_stream() -> str:
-            first = client.latest_state(timeout_s)
-            t0 = time.monotonic()
-            n0 = client.states_received
-            client.wait_state(lambda s: s.seq >= first.seq + 10, timeout_s)
-            rate = (client.states_received - n0) / max(time.monotonic() - t0, 1e-6)
-            assert first.mode in ("idle", "stopped"), f"executor not idle: {first.mode}"
-            return f"mode {first.mode}, about {rate:.0f} Hz"
-
-        check("state streams", state_stream)
-
-        harmless: list[Trajectory] = []
-
-        def harmless_run() -> str:
-            traj = harmless_trajectory(client.latest_state(timeout_s), ref_quat_xyzw, up_m)
-            harmless.append(traj)
-            result = client.run(traj, timeout_s + traj.times[-1])
-            assert result.trajectory_id == traj.trajectory_id
-            assert (result.run_id, result.attempt) == (traj.run_id, traj.attempt)
-            assert result.outcome in ("reached", "contact"), f"{result.outcome}: {result.reason}"
-            return f"outcome {result.outcome}, distance {result.distance_m:.4f} m"
-
-        check("harmless trajectory gets its result", harmless_run)
-
-        def resend() -> str:
-            assert harmless, "no harmless trajectory ran"
-            t0 = time.monotonic()
-            again = client.run(harmless[0], timeout_s)
-            took = time.monotonic() - t0
-            assert again.trajectory_id == harmless[0].trajectory_id
-            assert took < harmless[0].times[-1], f"took {took:.2f} s: did it move again?"
-            return f"cached result in {took * 1000:.0f} ms"
-
-        check("resent trajectory id gives the cached result", resend)
-
-        def invalid() -> str:
-            base = harmless[0] if harmless else harmless_trajectory(client.latest_state())
-            bad = too_fast_trajectory(base)
-            result = client.run(bad, timeout_s)
-            assert result.outcome == "rejected", f"outcome {result.outcome}, expected rejected"
-            assert result.reason, "rejection without a reason"
-            assert result.distance_m == 0.0, f"moved {result.distance_m} m before rejecting"
-            return f"rejected: {result.reason}"
-
-        check("invalid trajectory is rejected without motion", invalid)
-
-        def dry_run() -> str:
-            features = client.info(timeout_s).features
-            if "check" not in features:
-                return "no 'check' in features: dry run not offered (optional)"
-            base = harmless[0] if harmless else harmless_trajectory(client.latest_state())
-            before = client.latest_state(timeout_s).joint_positions
-            bad = too_fast_trajectory(base).model_copy(update={"trajectory_id": "conf-check-bad"})
-            reply = client.check(bad, timeout_s)
-            assert reply.trajectory_id == bad.trajectory_id, "reply for another trajectory"
-            assert not reply.ok, "a too-fast trajectory passed the check"
-            kind = reply.reason_kind
-            assert kind in ("speed", "workspace"), f"reason_kind {kind}: 1 m in 1 ms is speed"
-            assert reply.sample_index is not None and reply.pose is not None
-            good = base.model_copy(update={"trajectory_id": "conf-check-good"})
-            ok = client.check(good, timeout_s)
-            assert ok.ok, f"the harmless trajectory failed the check: {ok.reason}"
-            after = client.latest_state(timeout_s).joint_positions
-            moved = max(abs(a - b) for a, b in zip(before, after, strict=True))
-            assert moved < 1e-4, f"joints moved {moved:.2g} rad during check"
-            return f"too fast: {kind} at sample {reply.sample_index}; harmless: ok"
-
-        check("check answers without motion", dry_run)
-
-        def junk() -> str:
-            client.send_raw(b"\xc1 not msgpack")
-            client.send_raw(json.dumps({"kind": "trajectory"}).encode())
-            client.info(timeout_s)
-            return "still answering after junk"
-
-        check("junk on the trajectory key is ignored", junk)
-
-        def empty_command() -> str:
-            t0 = time.monotonic()
-            replies = list(session.get(keys.command(cell), timeout=timeout_s))
-            took = time.monotonic() - t0
-            assert replies, f"no reply within {took:.1f} s"
-            assert replies[0].err is not None, "answered as if it were a command"
-            return "reply error: " + replies[0].err.payload.to_bytes().decode(errors="replace")
-
-        check("a command without payload gets an error reply", empty_command)
-
-        def fault_not_cached() -> str:
-            state = client.latest_state(timeout_s)
-            traj = harmless_trajectory(state, ref_quat_xyzw, up_m)
-            client.send(traj)
-            deadline = time.monotonic() + timeout_s
-            while True:  # until the move is seen executing (or has already ended)
-                st = client.latest_state(timeout_s)
-                if st.mode == "executing" and st.trajectory_id == traj.trajectory_id:
-                    break
-                try:
-                    done = client.wait_result(traj.trajectory_id, 0.01)
-                except TimeoutError:
-                    assert time.monotonic() < deadline, "the harmless move was never executing"
-                    continue
-                return (
-                    f"not tested: the move ended ({done.outcome}) before a stop could be sent "
-                    "(an executor faster than real time); run it in real time to test this"
-                )
-            stopped = client.command("stop", timeout_s)
-            assert stopped.ok, stopped.reason
-            first = client.wait_result(traj.trajectory_id, timeout_s + traj.times[-1])
-            assert first.outcome == "fault", f"stop during motion gave {first.outcome}"
-            home = client.command("home", timeout_s + 2 * traj.times[-1])
-            assert home.ok, f"home refused: {home.reason}"
-            try:
-                client.wait_state(lambda st: st.mode == "idle", timeout_s)
-            except TimeoutError:
-                mode = client.latest_state(timeout_s).mode
-                raise AssertionError(f"mode {mode} after home, expected idle") from None
-            again = client.run(traj, timeout_s + traj.times[-1])
-            assert again.outcome in ("reached", "contact"), (
-                f"resend after home gave {again.outcome} ({again.reason}): a fault must not be "
-                "cached"
-            )
-            return f"fault ({first.reason}); home; the same id then {again.outcome}"
-
-        check("a fault is not cached: after home the same id runs", fault_not_cached)
-
-        def stop() -> str:
-            reply = client.command("stop", timeout_s, command_id="conformance-stop")
-            assert reply.command_id == "conformance-stop"
-            assert reply.ok, reply.reason
-            return "stop acknowledged"
-
-        check("stop command is answered", stop)
+        for name, fn in (
+            ("one executor on the cell", rules.one_executor),
+            ("info answers", rules.info),
+            ("queries are finalised after the reply", rules.finalised),
+            ("state streams", rules.state_stream),
+            ("harmless trajectory gets its result", rules.harmless_run),
+            ("resent trajectory id gives the cached result", rules.resend),
+            ("invalid trajectory is rejected without motion", rules.invalid),
+            ("check answers without motion", rules.dry_run),
+            ("junk on the trajectory key is ignored", rules.junk),
+            ("a command without payload gets an error reply", rules.empty_command),
+            ("a fault is not cached: after home the same id runs", rules.fault_not_cached),
+            ("stop command is answered", rules.stop),
+        ):
+            check(name, fn)
     return checks
 
 

@@ -31,9 +31,13 @@ import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from touchpath.protocol import keys
 from touchpath.protocol.secure import CERT_ROLES
+
+if TYPE_CHECKING:
+    from cryptography.hazmat.primitives.asymmetric.ec import EllipticCurvePrivateKey
 
 VALID_DAYS = 825
 """Validity of every certificate, days (about 27 months)."""
@@ -100,6 +104,88 @@ def _write_cert(path: Path, cert: object) -> None:
     path.write_bytes(cert.public_bytes(serialization.Encoding.PEM))  # type: ignore[attr-defined]
 
 
+def _key_usage(ca: bool) -> object:
+    """keyUsage: digitalSignature, plus keyCertSign and cRLSign for the CA."""
+    from cryptography import x509
+
+    return x509.KeyUsage(
+        digital_signature=True,
+        content_commitment=False,
+        key_encipherment=False,
+        data_encipherment=False,
+        key_agreement=False,
+        key_cert_sign=ca,
+        crl_sign=ca,
+        encipher_only=False,
+        decipher_only=False,
+    )
+
+
+def _ca_cert(
+    ca_key: EllipticCurvePrivateKey, ca_name: object, now: dt.datetime, until: dt.datetime
+) -> object:
+    """The self-signed cell CA (CA:true, pathlen 0) of ``ca_key``."""
+    from cryptography import x509
+    from cryptography.hazmat.primitives import hashes
+
+    ca_ski = x509.SubjectKeyIdentifier.from_public_key(ca_key.public_key())
+    return (
+        x509.CertificateBuilder()
+        .subject_name(ca_name)  # type: ignore[arg-type]
+        .issuer_name(ca_name)  # type: ignore[arg-type]
+        .public_key(ca_key.public_key())
+        .serial_number(x509.random_serial_number())
+        .not_valid_before(now)
+        .not_valid_after(until)
+        .add_extension(x509.BasicConstraints(ca=True, path_length=0), critical=True)
+        .add_extension(_key_usage(ca=True), critical=True)  # type: ignore[arg-type]
+        .add_extension(ca_ski, critical=False)
+        .sign(ca_key, hashes.SHA256())
+    )
+
+
+def _role_cert(
+    role: str,
+    cell: str,
+    key: EllipticCurvePrivateKey,
+    names: Sequence[str],
+    ca_key: EllipticCurvePrivateKey,
+    ca_name: object,
+    now: dt.datetime,
+    until: dt.datetime,
+) -> object:
+    """The end-entity certificate of ``role`` (CN), for ``key``, signed by the CA."""
+    from cryptography import x509
+    from cryptography.hazmat.primitives import hashes
+    from cryptography.x509.oid import ExtendedKeyUsageOID
+
+    ca_ski = x509.SubjectKeyIdentifier.from_public_key(ca_key.public_key())
+    return (
+        x509.CertificateBuilder()
+        .subject_name(_name(role, cell))  # type: ignore[arg-type]
+        .issuer_name(ca_name)  # type: ignore[arg-type]
+        .public_key(key.public_key())
+        .serial_number(x509.random_serial_number())
+        .not_valid_before(now)
+        .not_valid_after(until)
+        .add_extension(x509.BasicConstraints(ca=False, path_length=None), critical=True)
+        .add_extension(_key_usage(ca=False), critical=True)  # type: ignore[arg-type]
+        .add_extension(
+            x509.ExtendedKeyUsage(
+                [ExtendedKeyUsageOID.SERVER_AUTH, ExtendedKeyUsageOID.CLIENT_AUTH]
+            ),
+            critical=False,
+        )
+        .add_extension(x509.SubjectAlternativeName(_san(names)), critical=False)  # type: ignore[arg-type]
+        .add_extension(x509.SubjectKeyIdentifier.from_public_key(key.public_key()), critical=False)
+        .add_extension(
+            x509.AuthorityKeyIdentifier.from_issuer_subject_key_identifier(ca_ski),
+            critical=False,
+        )
+        .sign(ca_key, hashes.SHA256())
+    )
+
+
 def make_certs(
     out: Path,
     cell: str = keys.DEFAULT_CELL,
@@ -112,10 +198,7 @@ def make_certs(
 
     Refuses (FileExistsError) to replace an existing ``ca.key`` unless ``force``.
     """
-    from cryptography import x509
-    from cryptography.hazmat.primitives import hashes
     from cryptography.hazmat.primitives.asymmetric import ec
-    from cryptography.x509.oid import ExtendedKeyUsageOID
 
     keys.validate_name(cell)
     out.mkdir(parents=True, exist_ok=True)
@@ -125,78 +208,14 @@ def make_certs(
     until = now + dt.timedelta(days=VALID_DAYS)
     ca_key = ec.generate_private_key(ec.SECP256R1())
     ca_name = _name(f"touchpath {cell} CA", cell)
-    ca_ski = x509.SubjectKeyIdentifier.from_public_key(ca_key.public_key())
-    ca = (
-        x509.CertificateBuilder()
-        .subject_name(ca_name)  # type: ignore[arg-type]
-        .issuer_name(ca_name)  # type: ignore[arg-type]
-        .public_key(ca_key.public_key())
-        .serial_number(x509.random_serial_number())
-        .not_valid_before(now)
-        .not_valid_after(until)
-        .add_extension(x509.BasicConstraints(ca=True, path_length=0), critical=True)
-        .add_extension(
-            x509.KeyUsage(
-                digital_signature=True,
-                content_commitment=False,
-                key_encipherment=False,
-                data_encipherment=False,
-                key_agreement=False,
-                key_cert_sign=True,
-                crl_sign=True,
-                encipher_only=False,
-                decipher_only=False,
-            ),
-            critical=True,
-        )
-        .add_extension(ca_ski, critical=False)
-        .sign(ca_key, hashes.SHA256())
-    )
+    ca = _ca_cert(ca_key, ca_name, now, until)
     written = [out / "ca.pem", out / "ca.key"]
     _write_cert(written[0], ca)
     _write_key(written[1], ca_key)
     for role in roles:
         key = ec.generate_private_key(ec.SECP256R1())
         names = [*DEFAULT_HOSTS, *hosts] + (["router"] if role == "router" else [])
-        cert = (
-            x509.CertificateBuilder()
-            .subject_name(_name(role, cell))  # type: ignore[arg-type]
-            .issuer_name(ca_name)  # type: ignore[arg-type]
-            .public_key(key.public_key())
-            .serial_number(x509.random_serial_number())
-            .not_valid_before(now)
-            .not_valid_after(until)
-            .add_extension(x509.BasicConstraints(ca=False, path_length=None), critical=True)
-            .add_extension(
-                x509.KeyUsage(
-                    digital_signature=True,
-                    content_commitment=False,
-                    key_encipherment=False,
-                    data_encipherment=False,
-                    key_agreement=False,
-                    key_cert_sign=False,
-                    crl_sign=False,
-                    encipher_only=False,
-                    decipher_only=False,
-                ),
-                critical=True,
-            )
-            .add_extension(
-                x509.ExtendedKeyUsage(
-                    [ExtendedKeyUsageOID.SERVER_AUTH, ExtendedKeyUsageOID.CLIENT_AUTH]
-                ),
-                critical=False,
-            )
-            .add_extension(x509.SubjectAlternativeName(_san(names)), critical=False)  # type: ignore[arg-type]
-            .add_extension(
-                x509.SubjectKeyIdentifier.from_public_key(key.public_key()), critical=False
-            )
-            .add_extension(
-                x509.AuthorityKeyIdentifier.from_issuer_subject_key_identifier(ca_ski),
-                critical=False,
-            )
-            .sign(ca_key, hashes.SHA256())
-        )
+        cert = _role_cert(role, cell, key, names, ca_key, ca_name, now, until)
         _write_cert(out / f"{role}.pem", cert)
         _write_key(out / f"{role}.key", key)
         written += [out / f"{role}.pem", out / f"{role}.key"]
