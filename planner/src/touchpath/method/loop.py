@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any, Literal, NamedTuple, Protocol
 
 import numpy as np
@@ -27,24 +27,21 @@ from numpy.typing import NDArray
 
 from touchpath.method.baseline import IK
 from touchpath.method.contact import Contact, contacts_from_json, contacts_to_json
-from touchpath.method.correction import METHODS, CorrectionReport, correct
+from touchpath.method.correction import METHODS
 from touchpath.method.errors import PlannerError
-from touchpath.method.explore import (
-    MAX_MODE,
-    MIN_TURN_RAD,
-    SIMILAR_COS,
-    STUCK_M,
-    explored_contacts,
-    insert_at_segment,
-    moved_near,
-    repeats_earlier,
-    rotation_change,
-    segment_of,
-    should_reverse,
-)
+from touchpath.method.explore import STUCK_M, moved_near, repeats_earlier, should_reverse
 from touchpath.method.guards import AvoidSet
 from touchpath.method.optimizer import Optimizer
 from touchpath.method.params import MethodParams
+from touchpath.method.replan import (
+    Notify,
+    _insert_at_contact,
+    _last_moved,
+    _next_mode,
+    _on_refused,
+    _replan,
+    method_explores,
+)
 
 Array = NDArray[np.float64]
 Status = Literal["running", "reached", "gave_up", "failed"]
@@ -272,7 +269,8 @@ def run_correction_loop(
     moved the arm allowed in all; a contact on the last one is still corrected for, so that
     ``corrections`` always equals the number of contacts. When the follower offers
     ``check`` (or the executor refuses a path), corrected paths the executor cannot execute
-    are re-planned, at most ``max_replans`` times per correction (:func:`_replan`).
+    are re-planned, at most ``max_replans`` times per correction
+    (:func:`touchpath.method.replan._replan`).
     ``params_for(contacts)``: parameters derived from the contact history (the ``auto``
     preset), else ``params`` throughout. ``checker``: the dry run to use instead of the
     follower's ``check`` (e.g. the arm's kinematics, then the executor's).
@@ -283,46 +281,20 @@ def run_correction_loop(
     emit = on_event if on_event is not None else (lambda _e: None)
     if checker is None:
         checker = getattr(follower, "check", None)
+
+    def replanned(rec: AttemptRecord, detail: str) -> None:
+        emit(LoopEvent("replanned", st, rec, detail))
+
     while st.status == "running":
         if st.phase == "follow":
             if st.moved_attempts >= max_attempts:
                 st.status = "gave_up"
                 break
-            out = follower.follow(st.X.copy(), st.attempt)
-            rec = AttemptRecord(
-                attempt=st.attempt,
-                reached=bool(out.reached),
-                contact=out.contact is not None,
-                distance_m=float(out.distance_m),
-                n_ctrl=int(st.X.shape[0]),
-                rejected=out.refused is not None,
-            )
-            st.history.append(rec)
-            if out.refused is not None:
-                _on_refused(st, out.refused, max_replans, emit)
-            elif out.reached:
-                st.status = "reached"
-            elif out.contact is None:
-                st.status = "failed"
-                st.reason = "the executor faulted"
-            else:
-                previous = st.X_moved
-                st.X_moved, st.X_init_moved = st.X.copy(), st.X_init.copy()
-                st.contacts.append(out.contact)
-                st.axis_modes.append(st.axis_modes[-1] if st.axis_modes else 0)
-                if method_explores(st) and should_reverse(st.contacts, st.axis_modes):
-                    _next_mode(st, len(st.contacts) - 1, group=True)
-                if (
-                    previous is not None
-                    and repeats_earlier(st.contacts)
-                    and moved_near(previous, st.X, out.contact.position) < STUCK_M
-                ):
-                    _insert_at_contact(st, rec)
-                st.phase = "correct"
+            rec = _follow(st, follower, max_replans, replanned)
             emit(LoopEvent("followed", st, rec))
             continue
         prm = params_for(st.contacts) if params_for is not None else params
-        rep = _replan(st, prm, ik, optimizer, checker, max_replans, emit)
+        rep = _replan(st, prm, ik, optimizer, checker, max_replans, replanned)
         rec = _last_moved(st)
         if rep is None:
             st.status = "failed"
@@ -341,158 +313,41 @@ def run_correction_loop(
     return LoopResult(st, st.status == "reached", st.corrections, st.moved_attempts)
 
 
-def method_explores(st: LoopState) -> bool:
-    """Rotation exploration applies to the proposed method (the baseline has no moment)."""
-    return st.method == "proposed"
-
-
-def _next_mode(st: LoopState, index: int, *, group: bool) -> bool:
-    """Move contact ``index`` (and, with ``group``, the run of similar contacts before it) to
-    the next axis mode; False when it has tried them all."""
-    mode = st.axis_modes[index]
-    if mode >= MAX_MODE:
-        return False
-    new = mode + 1
-    st.axis_modes[index] = new
-    if group:
-        k = index - 1
-        while k >= 0 and st.axis_modes[k] == mode and _similar(st.contacts[k], st.contacts[k + 1]):
-            st.axis_modes[k] = new
-            k -= 1
-    return True
-
-
-def _similar(a: Contact, b: Contact) -> bool:
-    na, nb = np.linalg.norm(a.moment), np.linalg.norm(b.moment)
-    if na < 1e-9 or nb < 1e-9:
-        return False
-    return float(a.moment @ b.moment / (na * nb)) > SIMILAR_COS
-
-
-def _insert_at_contact(st: LoopState, rec: AttemptRecord) -> None:
-    """The newest contact repeats the one before and the last correction left the path where
-    it was there (it lacks the freedom to move, e.g. next to the fixed start): give the path
-    a control point on the segment that met it (its 6-D neighbour mean, joining X_init as
-    4.5's insertion does) before correcting again."""
-    seg = segment_of(st.X, st.contacts[-1].position)
-    grown = insert_at_segment(st.X, st.X_init, seg)
-    if grown is None:
-        return
-    st.X, st.X_init = grown
-    rec.inserted, rec.insert_index = True, seg + 1
-
-
-def _last_moved(st: LoopState) -> AttemptRecord:
-    """The newest record of a follow that moved (its correction's figures go there), else
-    the newest record."""
-    for r in reversed(st.history):
-        if not r.rejected:
-            return r
-    return st.history[-1]
-
-
-def _on_refused(
-    st: LoopState, refused: Infeasible, max_replans: int, emit: Callable[[LoopEvent], None]
-) -> None:
-    """A path refused before motion: learn its failing pose and re-plan from the last path
-    that moved (or end the run when this correction has used up its re-plans). Its
-    trajectory id is spent: the correction that follows moves on to the next attempt."""
-    rec = _last_moved(st)
-    moved_before = not rec.rejected
-    used = (rec.replans if moved_before else 0) + 1
-    if used > max_replans or st.X_moved is None or not st.contacts:
+def _follow(
+    st: LoopState, follower: PathFollower, max_replans: int, replanned: Notify
+) -> AttemptRecord:
+    """Follow ``st.X`` once and record it: reached, faulted, refused (re-plan, _on_refused)
+    or stopped on a contact (recorded, its rotation explored or a point inserted where it
+    repeats the one before; the correction is next)."""
+    out = follower.follow(st.X.copy(), st.attempt)
+    rec = AttemptRecord(
+        attempt=st.attempt,
+        reached=bool(out.reached),
+        contact=out.contact is not None,
+        distance_m=float(out.distance_m),
+        n_ctrl=int(st.X.shape[0]),
+        rejected=out.refused is not None,
+    )
+    st.history.append(rec)
+    if out.refused is not None:
+        _on_refused(st, out.refused, max_replans, replanned)
+    elif out.reached:
+        st.status = "reached"
+    elif out.contact is None:
         st.status = "failed"
-        st.reason = f"executor refused the path ({refused.kind}): {refused.reason}"
-        return
-    st.avoid.add(refused.pose)
-    st.replans += 1
-    rec.replans = used
-    st.X = st.X_moved.copy()
-    if st.X_init_moved is not None:
-        st.X_init = st.X_init_moved.copy()
-    st.phase = "correct"
-    emit(
-        LoopEvent(
-            "replanned", st, rec,
-            f"re-plan {used}/{max_replans}: executor refused attempt {st.attempt} before "
-            f"moving ({refused.kind})",
-        )
-    )  # fmt: skip
-
-
-def _replan(
-    st: LoopState,
-    params: MethodParams,
-    ik: IK | None,
-    optimizer: Optimizer | None,
-    checker: Checker | None,
-    max_replans: int,
-    emit: Callable[[LoopEvent], None],
-) -> CorrectionReport | None:
-    """Correct ``st.X`` against the contacts, then, while the executor would refuse the
-    result, learn from the refusal and correct again (docs/method.md §9):
-
-    1. every refusal adds its failing pose to the avoided set (touchpath.method.guards);
-    2. when the refused correction had turned the object, the latest contact's rotation is
-       explored (touchpath.method.explore: the other sense, then other axes);
-    3. the last two re-plans, if still needed, shorten the step instead: the path moved only
-       half, then a quarter of the way from the path that last moved to the optimum.
-
-    Returns the report of the accepted path, or None (``st.reason`` says why) when
-    ``max_replans`` re-plans found nothing the executor accepts.
-    """
-    base = st.X.copy()
-    rec = _last_moved(st)
-
-    def run_correct(insertion: bool = True) -> CorrectionReport:
-        contacts = explored_contacts(st.contacts, st.axis_modes)
-        return correct(
-            base, st.X_init, contacts, params, st.method, ik, optimizer,
-            guards=st.avoid.array(), insertion=insertion,
-        )  # fmt: skip
-
-    def candidate(n: int) -> CorrectionReport:
-        # A deterministic function of the state, so a resumed re-plan proposes the same path.
-        if n <= max_replans - 2:
-            return run_correct()
-        full = run_correct(insertion=False)
-        if full.X_opt.shape != base.shape:
-            return full
-        # Shorten the step from the path that moved towards the optimum (no insertion).
-        share = 0.5 ** (n - (max_replans - 2))
-        X_step = base + share * (full.X_opt - base)
-        return replace(full, X=X_step, X_init=st.X_init.copy(), X_opt=X_step, inserted=False)
-
-    n = rec.replans
-    rep = candidate(n)
-    if checker is None:
-        return rep
-    while True:
-        bad = checker(rep.X, st.attempt + 1)
-        if bad is None:
-            return rep
-        if n >= max_replans:
-            st.reason = (
-                f"no executable correction after {n} re-plans; last refusal "
-                f"({bad.kind}) at sample {bad.sample}: {bad.reason}"
-            )
-            return None
-        n += 1
-        st.replans += 1
-        rec.replans = n
-        st.avoid.add(bad.pose)
-        turned = rotation_change(base, rep.X_opt) >= MIN_TURN_RAD
-        explored = (
-            turned
-            and method_explores(st)
-            and bool(st.contacts)
-            and _next_mode(st, len(st.contacts) - 1, group=False)
-        )
-        emit(
-            LoopEvent(
-                "replanned", st, rec,
-                f"re-plan {n}/{max_replans}: executor would refuse ({bad.kind}) at sample "
-                f"{bad.sample}" + (", trying another rotation" if explored else ""),
-            )
-        )  # fmt: skip
-        rep = candidate(n)
+        st.reason = "the executor faulted"
+    else:
+        previous = st.X_moved
+        st.X_moved, st.X_init_moved = st.X.copy(), st.X_init.copy()
+        st.contacts.append(out.contact)
+        st.axis_modes.append(st.axis_modes[-1] if st.axis_modes else 0)
+        if method_explores(st) and should_reverse(st.contacts, st.axis_modes):
+            _next_mode(st, len(st.contacts) - 1, group=True)
+        if (
+            previous is not None
+            and repeats_earlier(st.contacts)
+            and moved_near(previous, st.X, out.contact.position) < STUCK_M
+        ):
+            _insert_at_contact(st, rec)
+        st.phase = "correct"
+    return rec
