@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.support.scenes import TOOL_DOWN_XYZW, slot_scene, slot_scene_for_arm
+from touchpath.bench.kinematic_scenes import TOOL_DOWN_XYZW, slot_scene, slot_scene_for_arm
 from touchpath.method.baseline import JointSpaceG1, g1_hat
 from touchpath.method.contact import Contact
 from touchpath.method.correction import correct

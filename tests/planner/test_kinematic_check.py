@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tests.support.scenes import wall_scene
+from touchpath.bench.kinematic_scenes import wall_scene
 from touchpath.method.dh_ik import PAPER_ARM_DH, DHArm
 from touchpath.method.kinematic_check import MIN_SIGMA, KinematicCheck
 from touchpath.method.loop import run_correction_loop

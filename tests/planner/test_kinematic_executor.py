@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from tests.support.kinematic_executor import Box, KinematicExecutor, box_points
-from tests.support.scenes import straight_path
+from touchpath.bench.kinematic_executor import Box, KinematicExecutor, box_points
+from touchpath.bench.kinematic_scenes import straight_path
 
 
 def test_bar_end_against_a_wall_pushes_back_and_turns_the_bar() -> None:

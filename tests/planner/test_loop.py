@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tests.support.scenes import slot_scene, wall_scene
+from touchpath.bench.kinematic_scenes import slot_scene, wall_scene
 from touchpath.method.contact import Contact
 from touchpath.method.loop import FollowOutcome, LoopEvent, LoopState, run_correction_loop
 from touchpath.method.params import preset

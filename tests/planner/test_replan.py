@@ -10,8 +10,8 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
-from tests.support.kinematic_executor import KinematicExecutor
-from tests.support.scenes import slot_scene, wall_scene
+from touchpath.bench.kinematic_executor import KinematicExecutor
+from touchpath.bench.kinematic_scenes import slot_scene, wall_scene
 from touchpath.method.contact import Contact
 from touchpath.method.correction import correct
 from touchpath.method.explore import explored_contacts

@@ -1,8 +1,9 @@
-"""Serve the KinematicMockExecutor over the protocol: ``python -m touchpath.bridge.mock_server``.
+"""Serve the KinematicMockExecutor over the protocol: ``touchpath mock``.
 
 A stand-in executor for integration tests and for trying a planner without MuJoCo::
 
-    python -m touchpath.bridge.mock_server --cell cell1 --box 0.45,-0.5,0,0.6,0.5,1 --time-scale 1
+    touchpath mock --cell cell1 --box 0.45,-0.5,0,0.6,0.5,1 --time-scale 1
+    python -m touchpath.bridge.mock_server ...     (the same, without the CLI)
 """
 
 from __future__ import annotations

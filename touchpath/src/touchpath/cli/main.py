@@ -1,83 +1,171 @@
 """The `touchpath` console command: one entry point, subcommands loaded on demand.
 
-Each subcommand lives in the package that owns it and exposes two functions,
-``add_arguments(parser)`` and ``run(args) -> int``. Modules are imported only when their
-subcommand runs, so a protocol-only install (no SciPy, no MuJoCo) still starts the CLI and
-reports which extra a missing subcommand needs.
+Every subcommand is one row of a typed table, :data:`COMMANDS` (and :data:`BENCHES` for
+``touchpath bench NAME``): a :class:`Subcommand` naming the module that implements it. Such a
+module lives in the package that owns the command and has the interface
+:class:`SubcommandModule`, ``add_arguments(parser)`` and ``run(args) -> int``. It is imported
+(:mod:`importlib`) only when its subcommand runs, so a CLI-only install (touchpath-cli and
+touchpath-protocol: no SciPy, no MuJoCo) still starts, lists every command, and says which
+workspace member to install for a command whose package is missing.
 
 Bad input ends a command with **one line on stderr and exit code 2**, never a traceback: the
 parser prints ``touchpath CMD: argument ...`` for a malformed flag (the numeric validators
 below are shared by every subcommand; every ``type=float`` flag also refuses NaN and ±Inf),
 and :func:`main` turns the project's input errors (an unusable task file, run store, cell name
 or Zenoh setting, a file that cannot be read or written) raised by a subcommand into
-``touchpath CMD: <reason>``. Anything else is a bug and keeps its traceback.
+``touchpath CMD: <reason>``. A missing package is also one line, exit 2, with what to
+install. Anything else is a bug and keeps its traceback.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
+import importlib.util
 import math
 import re
 import sqlite3
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Any, NoReturn
+from types import MappingProxyType
+from typing import Any, NoReturn, Protocol, runtime_checkable
 
 EXIT_BAD_INPUT = 2
 
 
+@runtime_checkable
+class SubcommandModule(Protocol):
+    """The interface of a subcommand's module (the module itself, not a class)."""
+
+    def add_arguments(self, parser: argparse.ArgumentParser) -> None:
+        """Declare the subcommand's flags on ``parser``."""
+
+    def run(self, args: argparse.Namespace) -> int:
+        """Run the subcommand with the parsed ``args``; returns the exit code."""
+
+
+#: The workspace member (top-level folder) that ships each of our packages, ``touchpath.<key>``.
+#: Its distribution is ``touchpath-<folder>``, but ``touchpath-cli`` for the folder ``touchpath``.
+MEMBERS: Mapping[str, str] = MappingProxyType(
+    {
+        "protocol": "protocol",
+        "bridge": "bridge",
+        "scenes": "scenes",
+        "method": "planner",
+        "planner": "planner",
+        "simulator": "simulator",
+        "cli": "touchpath",
+        "bench": "bench",
+    }
+)
+
+
+def member_of(module: str) -> str | None:
+    """The member folder that ships ``module`` (``touchpath.x.y``), or None if not ours."""
+    parts = module.split(".")
+    if len(parts) < 2 or parts[0] != "touchpath":
+        return None
+    return MEMBERS.get(parts[1])
+
+
+def install_hint(folder: str, extra: str = "") -> str:
+    """What to install for the member ``folder`` (with ``extra``), in words, on one line."""
+    dist = "touchpath-cli" if folder == "touchpath" else f"touchpath-{folder}"
+    extras = f"[{extra}]" if extra else ""
+    return (
+        f"install {dist}{extras} (in a checkout: pip install './{folder}{extras}', "
+        "or uv sync --all-packages)"
+    )
+
+
 @dataclass(frozen=True)
 class Subcommand:
-    """Where a subcommand's code lives and which install extra it needs."""
+    """One subcommand: its name, the module that implements it and what it needs installed.
 
+    ``module`` is in the member that owns the command (:func:`member_of`), which is what a
+    missing ``module`` asks to install; ``extra`` is an extra of that member the command also
+    needs (its third-party packages); ``needs`` are further packages of ours the command runs
+    in processes of its own (``touchpath up`` starts the simulator and the planner), checked
+    before it starts.
+    """
+
+    name: str
     module: str
     help: str
-    extra: str
+    extra: str = ""
+    needs: tuple[str, ...] = ()
+
+    @property
+    def member(self) -> str:
+        """The member folder that ships :attr:`module`."""
+        folder = member_of(self.module)
+        if folder is None:
+            raise ValueError(f"{self.module!r} is not a touchpath.* module")
+        return folder
 
 
-COMMANDS: dict[str, Subcommand] = {
-    "sim": Subcommand(
-        "touchpath.simulator.server", "serve the MuJoCo simulator as an executor", "sim"
-    ),
-    "render": Subcommand(
-        "touchpath.simulator.render_cli", "render a scene offscreen to PNG", "sim"
-    ),
-    "planner": Subcommand(
-        "touchpath.planner.service", "run the planner service for a cell", "planner"
-    ),
-    "run": Subcommand("touchpath.planner.client", "submit a correction job and follow it", ""),
-    "runs": Subcommand("touchpath.planner.runs_cli", "list runs in the run store", ""),
-    "report": Subcommand("touchpath.planner.report", "write plots for a stored run", "report"),
-    "export": Subcommand(
-        "touchpath.planner.export", "export a stored run's path (JSON or CSV)", "planner"
-    ),
-    "play": Subcommand(
-        "touchpath.planner.play", "replay a stored run's path once, uncorrected", "planner"
-    ),
-    "conformance": Subcommand(
-        "touchpath.bridge.conformance", "check a live executor's protocol rules", ""
-    ),
-    "certs": Subcommand(
-        "touchpath.cli.certs", "make a cell's CA and role certificates (--secure)", "secure"
-    ),
-    "up": Subcommand("touchpath.cli.up", "start the simulator and the planner (make up)", "all"),
-    "demo": Subcommand("touchpath.cli.demo", "correct the three paper tasks end to end", "all"),
-}
+def _table(*rows: Subcommand) -> Mapping[str, Subcommand]:
+    table = {row.name: row for row in rows}
+    if len(table) != len(rows):
+        raise ValueError("two subcommands share a name")
+    return MappingProxyType(table)
 
-BENCHES: dict[str, Subcommand] = {
-    "optimizer": Subcommand(
-        "touchpath.bench.optimizer", "optimiser speed against a direct reference", "planner"
+
+_CELL = ("touchpath.simulator", "touchpath.planner")
+
+COMMANDS: Mapping[str, Subcommand] = _table(
+    Subcommand("sim", "touchpath.simulator.server", "serve the MuJoCo simulator as an executor"),
+    Subcommand("render", "touchpath.simulator.render_cli", "render a scene offscreen to PNG"),
+    Subcommand("planner", "touchpath.planner.service", "run the planner service for a cell"),
+    Subcommand("run", "touchpath.planner.client", "submit a correction job and follow it"),
+    Subcommand("runs", "touchpath.planner.runs_cli", "list runs in the run store"),
+    Subcommand(
+        "report", "touchpath.planner.report", "write plots for a stored run", extra="report"
     ),
-    "sim": Subcommand("touchpath.bench.simulator", "simulator real-time factor", "sim"),
-    "bus": Subcommand("touchpath.bench.protocol", "contact-event latency over loopback", ""),
-    "paper": Subcommand("touchpath.bench.paper", "reproduce the paper's tables", "all"),
-    "generalize": Subcommand("touchpath.bench.generalize", "the method on our own scenes", "all"),
-    "contacts": Subcommand(
-        "touchpath.bench.contacts", "optimisation time against contact count", "planner"
+    Subcommand("export", "touchpath.planner.export", "export a stored run's path (JSON or CSV)"),
+    Subcommand("play", "touchpath.planner.play", "replay a stored run's path once, uncorrected"),
+    Subcommand(
+        "conformance", "touchpath.bridge.conformance", "check a live executor's protocol rules"
     ),
-}
+    Subcommand(
+        "mock", "touchpath.bridge.mock_server", "serve the kinematic mock executor (no MuJoCo)"
+    ),
+    Subcommand(
+        "certs",
+        "touchpath.cli.certs",
+        "make a cell's CA and role certificates (--secure)",
+        extra="secure",
+    ),
+    Subcommand(
+        "up", "touchpath.cli.up", "start the simulator and the planner (make up)", needs=_CELL
+    ),
+    Subcommand(
+        "demo", "touchpath.cli.demo", "correct the three paper tasks end to end", needs=_CELL
+    ),
+)
+"""Every ``touchpath NAME`` subcommand, by name."""
+
+BENCHES: Mapping[str, Subcommand] = _table(
+    Subcommand(
+        "optimizer", "touchpath.bench.optimizer", "optimiser speed against a direct reference"
+    ),
+    Subcommand("sim", "touchpath.bench.simulator", "simulator real-time factor"),
+    Subcommand("bus", "touchpath.bench.protocol", "contact-event latency over loopback"),
+    Subcommand("paper", "touchpath.bench.paper", "reproduce the paper's tables"),
+    Subcommand("generalize", "touchpath.bench.generalize", "the method on our own scenes"),
+    Subcommand("contacts", "touchpath.bench.contacts", "optimisation time against contact count"),
+    Subcommand(
+        "scene", "touchpath.bench.scene", "one job in-process on a scene, each attempt printed"
+    ),
+    Subcommand(
+        "record-data",
+        "touchpath.bench.record_data",
+        "record bench_data/ on the kinematic test executor",
+    ),
+)
+"""Every ``touchpath bench NAME`` subcommand, by name."""
 
 
 # -- argument validators (argparse ``type=``) --------------------------------------------------
@@ -179,15 +267,30 @@ def one_line(text: str) -> str:
 
 
 def _input_errors() -> tuple[type[BaseException], ...]:
-    # Imported here: every one of these is cheap, but `touchpath --help` needs none of them.
+    """The error types that mean bad input, of the packages installed here.
+
+    Imported here, not at the top: `touchpath --help` needs none of them. The planner's and the
+    scenes' errors count only where their member is installed (a command cannot raise the
+    error of a package it could not import).
+    """
     import zenoh
 
-    from touchpath.method.errors import PlannerError
-    from touchpath.planner.store import StoreError
     from touchpath.protocol.errors import ProtocolError
-    from touchpath.scenes.task import TaskError
 
-    return (StoreError, TaskError, PlannerError, ProtocolError, sqlite3.DatabaseError, zenoh.ZError)
+    errors: list[type[BaseException]] = [ProtocolError, sqlite3.DatabaseError, zenoh.ZError]
+    with contextlib.suppress(ModuleNotFoundError):
+        from touchpath.planner.store import StoreError
+
+        errors.append(StoreError)
+    with contextlib.suppress(ModuleNotFoundError):
+        from touchpath.method.errors import PlannerError
+
+        errors.append(PlannerError)
+    with contextlib.suppress(ModuleNotFoundError):
+        from touchpath.scenes.task import TaskError
+
+        errors.append(TaskError)
+    return tuple(errors)
 
 
 def describe_input_error(exc: BaseException) -> str | None:
@@ -210,23 +313,59 @@ def describe_input_error(exc: BaseException) -> str | None:
     return text
 
 
-def _load(sub: Subcommand) -> object | None:
+class UnavailableError(Exception):
+    """A subcommand cannot run in this install: a package it needs is missing."""
+
+
+def missing_package(sub: Subcommand, missing: str) -> str:
+    """Why ``sub`` cannot run when the module ``missing`` is not installed, and what to do."""
+    folder = member_of(missing)
+    if folder is not None:
+        return f"not available in this install: {install_hint(folder)}"
+    return f"needs the {missing!r} package: {install_hint(sub.member, sub.extra)}"
+
+
+def _installed(package: str) -> bool:
     try:
-        return importlib.import_module(sub.module)
+        return importlib.util.find_spec(package) is not None
+    except (ImportError, ValueError):  # ValueError: in sys.modules as None (import blocked)
+        return False
+
+
+def load(sub: Subcommand) -> SubcommandModule:
+    """Import ``sub``'s module; :class:`UnavailableError` if it or a package it needs is absent."""
+    for package in sub.needs:
+        if not _installed(package):
+            raise UnavailableError(missing_package(sub, package))
+    try:
+        module = importlib.import_module(sub.module)
     except ModuleNotFoundError as exc:
-        missing = exc.name or "?"
-        if missing == sub.module or sub.module.startswith(missing + "."):
-            return None
-        hint = f" (install touchpath[{sub.extra}])" if sub.extra else ""
-        raise SystemExit(f"touchpath: this subcommand needs the '{missing}' package{hint}") from exc
+        raise UnavailableError(missing_package(sub, exc.name or "?")) from exc
+    if not isinstance(module, SubcommandModule):
+        raise TypeError(f"{sub.module} has no add_arguments(parser) and run(args)")
+    return module
 
 
 def _usage() -> str:
     lines = ["usage: touchpath COMMAND [options]", "", "commands:"]
-    lines += [f"  {name:<18}{sub.help}" for name, sub in COMMANDS.items()]
-    lines += [f"  bench {name:<12}{sub.help}" for name, sub in BENCHES.items()]
+    lines += [f"  {sub.name:<20}{sub.help}" for sub in COMMANDS.values()]
+    lines += [f"  bench {sub.name:<14}{sub.help}" for sub in BENCHES.values()]
     lines += ["", "Run 'touchpath COMMAND --help' for a command's options."]
     return "\n".join(lines)
+
+
+def _find(words: list[str]) -> tuple[str, Subcommand, list[str]] | None:
+    """The command's full name, its row and its arguments; None (usage printed) if unknown."""
+    name, rest = words[0], words[1:]
+    if name == "bench":
+        if not rest or rest[0] not in BENCHES:
+            print(_usage(), file=sys.stderr)
+            return None
+        return f"bench {rest[0]}", BENCHES[rest[0]], rest[1:]
+    if name not in COMMANDS:
+        print(f"touchpath: unknown command {name!r}\n\n{_usage()}", file=sys.stderr)
+        return None
+    return name, COMMANDS[name], rest
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -235,36 +374,29 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not words or words[0] in ("-h", "--help"):
         print(_usage())
         return 0 if words else 2
-    name, rest = words[0], words[1:]
-    table = COMMANDS
-    if name == "bench":
-        if not rest or rest[0] not in BENCHES:
-            print(_usage(), file=sys.stderr)
-            return 2
-        name, rest, table = f"bench {rest[0]}", rest[1:], BENCHES
-        sub = table[name.split()[1]]
-    elif name in table:
-        sub = table[name]
-    else:
-        print(f"touchpath: unknown command {name!r}\n\n{_usage()}", file=sys.stderr)
+    found = _find(words)
+    if found is None:
         return 2
-    module = _load(sub)
-    if module is None:
-        print(f"touchpath: '{name}' is not available in this build", file=sys.stderr)
-        return 2
-    parser = OneLineParser(prog=f"touchpath {name}", description=sub.help)
-    module.add_arguments(parser)  # type: ignore[attr-defined]
-    tighten(parser)
-    args = parser.parse_args(rest)
+    name, sub, rest = found
     try:
-        result: int = module.run(args)  # type: ignore[attr-defined]
+        module = load(sub)
+        parser = OneLineParser(prog=f"touchpath {name}", description=sub.help)
+        module.add_arguments(parser)
+        tighten(parser)
+        args = parser.parse_args(rest)
+        return module.run(args)
+    except UnavailableError as exc:
+        print(f"touchpath {name}: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except ModuleNotFoundError as exc:  # imported inside the command: the same as a missing module
+        print(f"touchpath {name}: {missing_package(sub, exc.name or '?')}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except Exception as exc:
         reason = describe_input_error(exc)
         if reason is None:
             raise  # a bug: keep the traceback
         print(f"touchpath {name}: {reason}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    return result
 
 
 if __name__ == "__main__":

@@ -1,11 +1,12 @@
-"""Shared test scenes for the kinematic executor: a wall across the path, a slot."""
+"""Scenes for the kinematic test executor: a wall across the path, a slot (the tests and
+`touchpath bench record-data` use them)."""
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.typing import NDArray
 
-from tests.support.kinematic_executor import Box, KinematicExecutor, box_points
+from touchpath.bench.kinematic_executor import Box, KinematicExecutor, box_points
 
 Array = NDArray[np.float64]
 

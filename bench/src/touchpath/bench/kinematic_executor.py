@@ -1,4 +1,5 @@
-"""A kinematic executor for planner tests: a rigid point set against axis-aligned boxes.
+"""A kinematic test executor: a rigid point set against axis-aligned boxes (the method's tests
+and `touchpath bench record-data` run on it).
 
 The held object is a set of points fixed in the TCP frame; at pose [p, r] a point o sits at
 p + R o with R = Rot(r) @ R_ref (docs/conventions.md). The path is sampled as an executor
