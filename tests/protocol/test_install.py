@@ -1,4 +1,5 @@
-"""The protocol installs alone: a fresh venv with the base package has no MuJoCo or SciPy.
+"""The protocol installs alone: a fresh venv with the protocol and the bridge kit has no MuJoCo,
+SciPy or numba.
 
 About 5 s with a warm uv cache, so it stays in the default suite.
 """
@@ -6,11 +7,10 @@ About 5 s with a warm uv cache, so it stays in the default suite.
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 from pathlib import Path
 
-import pytest
+from tests.support.uv import uv_command
 
 REPO = Path(__file__).resolve().parents[2]
 # The workspace members a hardware-bridge author installs (the bridge needs the protocol).
@@ -23,34 +23,22 @@ import touchpath.bridge, touchpath.bridge.node, touchpath.bridge.mock
 from touchpath.protocol.examples import example_messages
 for m in example_messages().values():
     assert protocol.decode(protocol.encode(m)) == m
-for name in ("mujoco", "scipy"):
+import importlib.metadata
+for name in ("mujoco", "scipy", "numba"):
+    if importlib.util.find_spec(name) is not None:
+        sys.exit(f"{name} is importable in a protocol-only install")
     try:
-        __import__(name)
-    except ImportError:
+        importlib.metadata.distribution(name)
+    except importlib.metadata.PackageNotFoundError:
         continue
-    sys.exit(f"{name} is importable in a protocol-only install")
+    sys.exit(f"{name} is installed by a protocol-only install")
 print("ok")
 """
 
 
-def _uv() -> list[str]:
-    # `make setup` guarantees uv, on PATH, in ~/.local/bin or as the interpreter's module.
-    found = shutil.which("uv") or str(Path.home() / ".local/bin/uv")
-    if Path(found).exists() or shutil.which(found) is not None:
-        return [found]
-    for python in ("python3.11", "python3"):
-        exe = shutil.which(python)
-        if (
-            exe
-            and subprocess.run([exe, "-m", "uv", "--version"], capture_output=True).returncode == 0
-        ):
-            return [exe, "-m", "uv"]
-    pytest.fail("uv not found: run `make setup` first")
-
-
-def test_base_install_imports_protocol_without_mujoco_or_scipy(tmp_path: Path) -> None:
-    """A fresh venv with the base install imports protocol and bridge, not mujoco/scipy."""
-    uv = _uv()
+def test_base_install_imports_protocol_without_mujoco_scipy_or_numba(tmp_path: Path) -> None:
+    """A fresh venv with the base install imports protocol and bridge, not mujoco/scipy/numba."""
+    uv = uv_command()
     venv = tmp_path / "venv"
     env = {**os.environ, "UV_PYTHON_DOWNLOADS": "never", "VIRTUAL_ENV": str(venv)}
     env.pop("PYTHONPATH", None)

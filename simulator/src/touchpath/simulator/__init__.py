@@ -10,9 +10,10 @@ Modules, from the bottom up:
 * ``sim``: ``ArmSim``, one MjData with the PD servo inputs, sensor and scene dynamics.
 * ``follow``: speed checks, IK plan, per-tick references and the 1 kHz loop.
 * ``executor``: ``MujocoExecutor``, the ``touchpath.bridge.executor.Executor`` of the simulator.
-* ``server``: ``touchpath sim``; ``bench``: ``touchpath bench sim``.
+* ``server``: ``touchpath sim`` (its benchmark, ``touchpath bench sim``, is
+  ``touchpath.bench.simulator``, outside the shipped packages).
 * ``scene_dynamics``, ``render``, ``render_cli``: the scenes' perturbation, moving cart and
   offscreen rendering (kept with the scenes' owner).
 
-Nothing is imported here, so ``import simulator.x`` loads only what ``x`` needs.
+Nothing is imported here, so ``import touchpath.simulator.x`` loads only what ``x`` needs.
 """
