@@ -48,10 +48,15 @@ def mutated_messages(draw: st.DrawFn) -> bytes:
     return bytes(msgpack.packb(obj, use_bin_type=True))
 
 
+# Encoded once: example messages carry fresh ids and stamps, and a strategy whose data
+# depend on them is not reproducible (hypothesis replays each example to shrink it).
+ENCODED = {kind: encode(msg) for kind, msg in example_messages().items()}
+
+
 @st.composite
 def truncated_messages(draw: st.DrawFn) -> bytes:
     """A valid encoded message cut short or with one byte flipped."""
-    data = bytearray(encode(example_messages()[draw(st.sampled_from(sorted(EXAMPLES)))]))
+    data = bytearray(ENCODED[draw(st.sampled_from(sorted(ENCODED)))])
     if draw(st.booleans()):
         return bytes(data[: draw(st.integers(0, len(data) - 1))])
     i = draw(st.integers(0, len(data) - 1))

@@ -214,21 +214,26 @@ def test_oversized_messages_are_dropped_in_the_transport(
 ) -> None:
     """A put above MAX_MESSAGE_BYTES never reaches the subscriber; one below does."""
     ex, port = executor
+    hb = keys.heartbeat(CELL, "planner")
     with open_session(secure_config(certs[0], "planner", CELL, port)) as session:
         assert _wait(lambda: connected(session))
-        time.sleep(0.3)  # the executor's subscriber declaration reaches us
-        session.put(keys.heartbeat(CELL, "planner"), b"x" * (2 * MAX_MESSAGE_BYTES))
-        session.put(keys.heartbeat(CELL, "planner"), b"y" * (1024 * 1024))
-        kind, payload = ex.got.get(timeout=5.0)
-        time.sleep(0.3)
-    assert kind == "heartbeat" and payload[:1] == b"y" and len(payload) == 1024 * 1024
-    assert ex.drain() == []
+        # Probe until the executor's subscriber declaration has reached us, then drain; the
+        # puts below are ordered behind an end marker, so nothing waits on a clock.
+        assert _wait(lambda: session.put(hb, b"p") or not ex.got.empty())
+        assert _wait(lambda: not ex.drain())
+        session.put(hb, b"x" * (2 * MAX_MESSAGE_BYTES))
+        session.put(hb, b"y" * (1024 * 1024))
+        session.put(hb, b"end")
+        seen = [ex.got.get(timeout=5.0)]
+        while seen[-1][1] != b"end":
+            seen.append(ex.got.get(timeout=5.0))
+    sizes = [(kind, len(payload), payload[:1]) for kind, payload in seen if payload != b"p"]
+    assert sizes == [("heartbeat", 1024 * 1024, b"y"), ("heartbeat", 3, b"e")]
 
 
 def test_deploy_templates_are_the_generated_ones() -> None:
-    """deploy/zenoh/secure/ holds exactly what `python -m touchpath.protocol.secure` writes, and
-    each
-    file is a config Zenoh accepts (paths aside)."""
+    """deploy/zenoh/secure/ holds exactly what `python -m touchpath.protocol.secure` writes,
+    and each file is a config Zenoh accepts (paths aside)."""
     folder = REPO / "deploy" / "zenoh" / "secure"
     expected = templates()
     assert sorted(p.name for p in folder.glob("*.json5")) == sorted(expected)
@@ -252,10 +257,23 @@ def test_the_plain_defaults_drop_oversized_messages_too(port: int) -> None:
     ):
         sub = a.declare_subscriber("touchpath/x/big", lambda s: got.put(len(s.payload.to_bytes())))
         assert _wait(lambda: connected(b))
-        time.sleep(0.3)  # the subscriber's declaration reaches b
+        # Probe until the subscriber's declaration has reached b (a probe arrives), then
+        # drain: what follows is ordered behind the marker, so no wait on a clock.
+        assert _wait(lambda: b.put("touchpath/x/big", b"p") or not got.empty())
+        assert _wait(lambda: _drained(got))
         b.put("touchpath/x/big", b"x" * (2 * MAX_MESSAGE_BYTES))
         b.put("touchpath/x/big", b"y" * 1024)
-        first = got.get(timeout=5.0)
-        time.sleep(0.3)
+        b.put("touchpath/x/big", b"end")
+        seen = [got.get(timeout=5.0)]
+        while seen[-1] != 3:
+            seen.append(got.get(timeout=5.0))
         sub.undeclare()
-    assert first == 1024 and got.empty()
+    assert [n for n in seen if n != 1] == [1024, 3]  # late 1-byte probes aside
+
+
+def _drained(q: queue.Queue[int]) -> bool:
+    """Empty the queue; True once nothing arrived since the previous call (probes settle)."""
+    empty = q.empty()
+    while not q.empty():
+        q.get_nowait()
+    return empty
