@@ -62,123 +62,7 @@ def _converged(
     return True
 
 
-@numba.njit(cache=True, inline="always")
-def _point(out: Array, xbar: Array, worst: Array, a: float, b: float) -> None:
-    """out = a xbar - b worst: SciPy's trial points (reflection a = 1 + rho, b = rho; and so
-    on), its arithmetic term for term."""
-    for k in range(out.shape[0]):
-        out[k] = a * xbar[k] - b * worst[k]
-
-
-@numba.njit(cache=True, inline="always")
-def _centroid(xbar: Array, sim: Array, order: NDArray[np.int64]) -> None:
-    """xbar = np.add.reduce(sim[:-1], 0) / n, the n best rows in sorted order."""
-    n = sim.shape[1]
-    xbar[:] = 0.0
-    for i in range(n):
-        row = sim[order[i]]
-        for k in range(n):
-            xbar[k] += row[k]
-    for k in range(n):
-        xbar[k] /= n
-
-
-@numba.njit(cache=True, inline="always")
-def _move_worst(
-    sim: Array,
-    fsim: Array,
-    order: NDArray[np.int64],
-    work: Array,
-    nfev: int,
-    maxfev: int,
-    obj: tuple[Array, ...],
-) -> tuple[int, bool, bool]:
-    """One iteration's reflection, then expansion or contraction, of the worst vertex (its
-    value set in fsim); returns (nfev, spent: the budget ended it, shrink: a shrink is due).
-    ``work`` holds xbar, xr, xe, xc as rows; ``obj`` the arrays jit_cost takes after x."""
-    rho, chi, psi = 1.0, 2.0, 0.5
-    m = sim.shape[0]
-    xbar, xr, xe, xc = work[0], work[1], work[2], work[3]
-    _centroid(xbar, sim, order)
-    worst = sim[order[m - 1]]
-    f_worst = fsim[order[m - 1]]
-    f_best = fsim[order[0]]
-    f_second = fsim[order[m - 2]]
-    _point(xr, xbar, worst, 1 + rho, rho)
-    nfev += 1  # nfev < maxfev here
-    fxr = jit_cost(xr, *obj)
-    spent = False
-    shrink = False
-    new_f = f_worst
-    if fxr < f_best:
-        _point(xe, xbar, worst, 1 + rho * chi, rho * chi)
-        if nfev >= maxfev:
-            spent = True
-        else:
-            nfev += 1
-            fxe = jit_cost(xe, *obj)
-            if fxe < fxr:
-                worst[:] = xe
-                new_f = fxe
-            else:
-                worst[:] = xr
-                new_f = fxr
-    elif fxr < f_second:
-        worst[:] = xr
-        new_f = fxr
-    elif fxr < f_worst:
-        _point(xc, xbar, worst, 1 + psi * rho, psi * rho)
-        if nfev >= maxfev:
-            spent = True
-        else:
-            nfev += 1
-            fxc = jit_cost(xc, *obj)
-            if fxc <= fxr:
-                worst[:] = xc
-                new_f = fxc
-            else:
-                shrink = True
-    else:
-        _point(xc, xbar, worst, 1 - psi, -psi)  # (1 - psi) xbar + psi worst
-        if nfev >= maxfev:
-            spent = True
-        else:
-            nfev += 1
-            fxcc = jit_cost(xc, *obj)
-            if fxcc < f_worst:
-                worst[:] = xc
-                new_f = fxcc
-            else:
-                shrink = True
-    fsim[order[m - 1]] = new_f
-    return nfev, spent, shrink
-
-
-@numba.njit(cache=True, inline="always")
-def _shrink(
-    sim: Array,
-    fsim: Array,
-    order: NDArray[np.int64],
-    nfev: int,
-    maxfev: int,
-    obj: tuple[Array, ...],
-) -> tuple[int, bool]:
-    """Every vertex but the best halfway to it, each then evaluated while the budget lasts;
-    returns (nfev, spent)."""
-    sigma = 0.5
-    m, n = sim.shape
-    best = sim[order[0]]
-    for j in range(1, m):
-        row = sim[order[j]]
-        for k in range(n):
-            row[k] = best[k] + sigma * (row[k] - best[k])
-        if nfev >= maxfev:
-            return nfev, True
-        nfev += 1
-        fsim[order[j]] = jit_cost(row, *obj)
-    return nfev, False
-
-
+# Over 80 lines on purpose: split into helpers it ran 10-15 % slower per evaluation (issue #14).
 @numba.njit(cache=True)
 def nelder_mead(
     simplex: Array,
@@ -200,18 +84,21 @@ def nelder_mead(
     The simplex is kept sorted through an index (``order``) rather than by moving its rows;
     every trial point is computed from the rows in sorted order with SciPy's arithmetic.
     """
-    obj = (X, BT, z_init, C, prm, scratch, bnd, G)
+    rho, chi, psi, sigma = 1.0, 2.0, 0.5, 0.5
     sim = simplex.copy()
     m, n = sim.shape
     fsim = np.full(m, np.inf)
     order = np.arange(m)
-    work = np.empty((4, n))  # xbar, xr, xe, xc
+    xbar = np.empty(n)
+    xr = np.empty(n)
+    xe = np.empty(n)
+    xc = np.empty(n)
     nfev = 0
     for k in range(m):
         if nfev >= maxfev:
             break
         nfev += 1
-        fsim[k] = jit_cost(sim[k], *obj)
+        fsim[k] = jit_cost(sim[k], X, BT, z_init, C, prm, scratch, bnd, G)
     _sort_order(order, fsim)
     nit = 1
     converged = False
@@ -219,9 +106,79 @@ def nelder_mead(
         if _converged(sim, fsim, order, fatol, xatol):
             converged = True
             break
-        nfev, spent, shrink = _move_worst(sim, fsim, order, work, nfev, maxfev, obj)
+        xbar[:] = 0.0
+        for i in range(n):  # np.add.reduce(sim[:-1], 0): rows in sorted order
+            row = sim[order[i]]
+            for k in range(n):
+                xbar[k] += row[k]
+        for k in range(n):
+            xbar[k] /= n
+        worst = sim[order[m - 1]]
+        f_worst = fsim[order[m - 1]]
+        f_best = fsim[order[0]]
+        f_second = fsim[order[m - 2]]
+        for k in range(n):
+            xr[k] = (1 + rho) * xbar[k] - rho * worst[k]
+        nfev += 1  # nfev < maxfev here
+        fxr = jit_cost(xr, X, BT, z_init, C, prm, scratch, bnd, G)
+        spent = False
+        shrink = False
+        new_f = f_worst
+        if fxr < f_best:
+            for k in range(n):
+                xe[k] = (1 + rho * chi) * xbar[k] - rho * chi * worst[k]
+            if nfev >= maxfev:
+                spent = True
+            else:
+                nfev += 1
+                fxe = jit_cost(xe, X, BT, z_init, C, prm, scratch, bnd, G)
+                if fxe < fxr:
+                    worst[:] = xe
+                    new_f = fxe
+                else:
+                    worst[:] = xr
+                    new_f = fxr
+        elif fxr < f_second:
+            worst[:] = xr
+            new_f = fxr
+        elif fxr < f_worst:
+            for k in range(n):
+                xc[k] = (1 + psi * rho) * xbar[k] - psi * rho * worst[k]
+            if nfev >= maxfev:
+                spent = True
+            else:
+                nfev += 1
+                fxc = jit_cost(xc, X, BT, z_init, C, prm, scratch, bnd, G)
+                if fxc <= fxr:
+                    worst[:] = xc
+                    new_f = fxc
+                else:
+                    shrink = True
+        else:
+            for k in range(n):
+                xc[k] = (1 - psi) * xbar[k] + psi * worst[k]
+            if nfev >= maxfev:
+                spent = True
+            else:
+                nfev += 1
+                fxcc = jit_cost(xc, X, BT, z_init, C, prm, scratch, bnd, G)
+                if fxcc < f_worst:
+                    worst[:] = xc
+                    new_f = fxcc
+                else:
+                    shrink = True
+        fsim[order[m - 1]] = new_f
         if shrink:
-            nfev, spent = _shrink(sim, fsim, order, nfev, maxfev, obj)
+            best = sim[order[0]]
+            for j in range(1, m):
+                row = sim[order[j]]
+                for k in range(n):
+                    row[k] = best[k] + sigma * (row[k] - best[k])
+                if nfev >= maxfev:
+                    spent = True
+                    break
+                nfev += 1
+                fsim[order[j]] = jit_cost(row, X, BT, z_init, C, prm, scratch, bnd, G)
         if not spent:
             nit += 1
         _sort_order(order, fsim)
