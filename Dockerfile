@@ -12,6 +12,7 @@ WORKDIR /app
 # Not bench/: the root project `touchpath` depends on every member but touchpath-bench, and
 # syncing the root alone (no --all-packages) installs exactly those.
 COPY pyproject.toml uv.lock README.md ./
+COPY geometry ./geometry
 COPY protocol ./protocol
 COPY bridge ./bridge
 COPY scenes ./scenes

@@ -9,7 +9,7 @@ import re
 from pathlib import Path
 
 from touchpath.protocol import MESSAGE_TYPES, from_map
-from touchpath.protocol.messages import Contact, ExecutorInfo
+from touchpath.protocol.messages import ContactReport, ExecutorInfo
 from touchpath.scenes.task import TaskSpec, load_task
 
 DOCS = Path(__file__).resolve().parents[2] / "docs"
@@ -36,7 +36,7 @@ def _table_fields(text: str) -> set[str]:
 
 def test_every_field_the_message_tables_name_exists() -> None:
     """Each field in a section 5 table is a field of the message its heading names (or of
-    Contact, the map inside a Result)."""
+    ContactReport, the map inside a Result)."""
     by_kind = {cls.KIND: cls for cls in MESSAGE_TYPES}
     headings = re.findall(r"^### 5\.\d .*$", PROTOCOL, flags=re.MULTILINE)
     checked = 0
@@ -46,7 +46,7 @@ def test_every_field_the_message_tables_name_exists() -> None:
             continue
         known = set().union(*(by_kind[k].model_fields for k in kinds if k in by_kind))
         if "result" in kinds:
-            known |= set(Contact.model_fields)
+            known |= set(ContactReport.model_fields)
         names = _table_fields(_section(PROTOCOL, heading))
         assert names <= known, (heading, sorted(names - known))
         checked += len(names)

@@ -32,7 +32,7 @@ def test_cli_only_install_names_the_member_each_command_needs(tmp_path: Path) ->
     env.pop("PYTHONPATH", None)
     env.pop("ZENOH_CONFIG", None)
     subprocess.run([*uv, "venv", "--python", "3.11", str(venv)], check=True, env=env, timeout=120)
-    members = [str(REPO / "protocol"), str(REPO / "touchpath")]
+    members = [str(REPO / "geometry"), str(REPO / "protocol"), str(REPO / "touchpath")]
     subprocess.run(
         [*uv, "pip", "install", "--python", str(venv / "bin/python"), *members],
         check=True,

@@ -25,7 +25,7 @@ from touchpath.planner.export import (
 )
 from touchpath.planner.export import run as export_run
 from touchpath.planner.store import RunStore
-from touchpath.protocol.messages import Contact, Result, Trajectory
+from touchpath.protocol.messages import ContactReport, Result, Trajectory
 from touchpath.protocol.rotations import absolute_rotation, quat_xyzw_to_matrix
 from touchpath.scenes.task import load_task
 
@@ -60,7 +60,7 @@ def _result(traj: dict[str, Any], contact: bool) -> dict[str, Any]:
         run_id=RUN,
         attempt=traj["attempt"],
         outcome="contact" if contact else "reached",
-        contact=Contact(
+        contact=ContactReport(
             pose=traj["poses"][5],
             wrench=[3.0, 0, 0, 0, 0, 0],
             joint_positions=q,

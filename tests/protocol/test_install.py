@@ -13,13 +13,14 @@ from pathlib import Path
 from tests.support.uv import uv_command
 
 REPO = Path(__file__).resolve().parents[2]
-# The workspace members a hardware-bridge author installs (the bridge needs the protocol).
-PROTOCOL_AND_BRIDGE = [str(REPO / "protocol"), str(REPO / "bridge")]
+# The workspace members a hardware-bridge author installs (the bridge needs the protocol, the
+# protocol the NumPy-only geometry).
+PROTOCOL_AND_BRIDGE = [str(REPO / "geometry"), str(REPO / "protocol"), str(REPO / "bridge")]
 
 CHECK = """
 import importlib.util, sys
 import touchpath.protocol as protocol, touchpath.protocol.session, touchpath.protocol.liveliness
-import touchpath.bridge, touchpath.bridge.node, touchpath.bridge.mock
+import touchpath.bridge, touchpath.bridge.node, touchpath.bridge.mock, touchpath.geometry
 from touchpath.protocol.examples import example_messages
 for m in example_messages().values():
     assert protocol.decode(protocol.encode(m)) == m

@@ -9,10 +9,11 @@ import uuid
 import numpy as np
 import pytest
 
+from touchpath.geometry.path import polyline_length
 from touchpath.protocol.messages import Trajectory
 from touchpath.scenes.task import list_scenes, load_task
 from touchpath.simulator.executor import MujocoExecutor
-from touchpath.simulator.scene_dynamics import path_length, spline_poses
+from touchpath.simulator.scene_dynamics import spline_poses
 
 STEP_M, STEP_RAD = 0.004, 0.02  # sample spacing
 TURN_RAD_S = 0.5  # time given to pure rotations
@@ -58,7 +59,7 @@ def test_executor_meets_contact_on_taught_path_and_reaches_on_clearing_path(name
     assert taught.distance_m > 0.005  # the start itself is free
     clear = ex.execute(_trajectory(task, task.clearing_control_points), lambda: False)
     assert clear.outcome == "reached", clear.reason
-    length = path_length(spline_poses(task.clearing_control_points, 4000))
+    length = polyline_length(spline_poses(task.clearing_control_points, 4000))
     assert clear.distance_m > 0.9 * length
 
 

@@ -8,6 +8,7 @@ import mujoco
 import numpy as np
 import pytest
 
+from touchpath.geometry.path import polyline_length
 from touchpath.scenes.catalog import PAPER_SCENES
 from touchpath.scenes.task import list_scenes, load_task
 from touchpath.simulator.arm import PAPER_DH, dh_fk
@@ -17,7 +18,6 @@ from touchpath.simulator.pose import absolute_rotations, quat_xyzw_to_matrix
 from touchpath.simulator.scene_dynamics import (
     build_sweep_model,
     kinematic_sweep,
-    path_length,
     spline_poses,
 )
 
@@ -31,7 +31,7 @@ def test_taught_length_is_within_20_percent_of_the_paper(name):
     """The taught spline's position length is within 20 % of Table 2's initial length."""
     task = load_task(name)
     assert task.paper is not None
-    length = path_length(spline_poses(task.control_points, DENSE))
+    length = polyline_length(spline_poses(task.control_points, DENSE))
     assert abs(length - task.paper.initial_length_m) <= 0.2 * task.paper.initial_length_m
 
 

@@ -113,7 +113,7 @@ class ExampleBridge(Executor):
                 return end("fault", "stopped", distance_m=distance)
             if np.linalg.norm(w[:3]) > traj.contact_force_threshold_n:
                 self.arm.stop()
-                contact = pm.Contact(pose=self.pose(), wrench=w.tolist(), sample_index=i,
+                contact = pm.ContactReport(pose=self.pose(), wrench=w.tolist(), sample_index=i,
                                      joint_positions=self.arm.read_joints(),
                                      progress=self._progress, time_s=elapsed)  # fmt: skip
                 self.home()  # back along the path, the only motion known to be free

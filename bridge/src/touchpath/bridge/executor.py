@@ -57,11 +57,10 @@ class Executor(ABC):
            motion; when it turns True, halt and return outcome ``fault`` (the node fills in the
            reason) with ``homing="none"``.
         3. When ``|f| > traj.contact_force_threshold_n``: halt, record a
-           :class:`~touchpath.protocol.messages.Contact` (pose, wrench in base frame at the TCP
-           exerted
-           by the environment on the object, joint positions, progress), return to the start
-           pose (retrace the executed part backwards, or reset a simulation) and return outcome
-           ``contact`` saying how it homed.
+           :class:`~touchpath.protocol.messages.ContactReport` (pose, wrench in base frame at the
+           TCP exerted by the environment on the object, joint positions, progress), return to
+           the start pose (retrace the executed part backwards, or reset a simulation) and
+           return outcome ``contact`` saying how it homed.
         4. At the last sample: return outcome ``reached`` (no homing).
 
         The returned Result's header is filled in by the node; its ids must match ``traj``.

@@ -22,7 +22,7 @@ from touchpath.protocol.messages import (
     CheckReply,
     Command,
     CommandReply,
-    Contact,
+    ContactReport,
     ExecutorInfo,
     ExecutorState,
     Homing,
@@ -186,7 +186,7 @@ class KinematicMockExecutor(Executor):
                 with self._lock:
                     self._pose, self._wrench = pose, wrench
                 if np.linalg.norm(wrench[:3]) > traj.contact_force_threshold_n:
-                    contact = Contact(
+                    contact = ContactReport(
                         pose=pose.tolist(),
                         wrench=wrench.tolist(),
                         joint_positions=pose.tolist(),
@@ -259,7 +259,7 @@ class KinematicMockExecutor(Executor):
         traj: Trajectory,
         outcome: str,
         reason: str,
-        contact: Contact | None,
+        contact: ContactReport | None,
         distance: float,
         homing: Homing,
     ) -> Result:

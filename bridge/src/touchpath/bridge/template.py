@@ -45,7 +45,7 @@ from touchpath.protocol.messages import (
     CheckReply,
     Command,
     CommandReply,
-    Contact,
+    ContactReport,
     ExecutorInfo,
     ExecutorState,
     Mode,
@@ -199,7 +199,7 @@ class HardwareExecutorTemplate(Executor):
                     self.brake()
                     q = self.read_joints()
                     pose = self.forward_kinematics(q)
-                    contact = Contact(
+                    contact = ContactReport(
                         pose=pose.tolist(),
                         wrench=wrench.tolist(),
                         joint_positions=q.tolist(),
@@ -267,7 +267,7 @@ class HardwareExecutorTemplate(Executor):
         traj: Trajectory,
         outcome: str,
         reason: str,
-        contact: Contact | None,
+        contact: ContactReport | None,
         distance: float,
         homing: str,
     ) -> Result:

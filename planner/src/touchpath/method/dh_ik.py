@@ -18,23 +18,16 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from touchpath.geometry.dh import PAPER_DH
 from touchpath.method.errors import IKError, PlannerError
 
 Array = NDArray[np.float64]
 
 __all__ = ["PAPER_ARM_DH", "DHArm", "IKResult", "PathIK"]
 
-#: Table A1 of the paper: [theta_offset (rad), d (m), a (m), alpha (rad)] per link.
-PAPER_ARM_DH: Array = np.array(
-    [
-        [-np.pi / 2, 0.106, 0.0, np.pi / 2],
-        [np.pi / 2, 0.140, 0.428, np.pi],
-        [np.pi / 2, 0.135, 0.0, np.pi / 2],
-        [0.0, 0.428, 0.0, np.pi / 2],
-        [0.0, 0.111, 0.0, -np.pi / 2],
-        [np.pi / 2, 0.076, 0.0, 0.0],
-    ]
-)
+#: Table A1 of the paper: [theta_offset (rad), d (m), a (m), alpha (rad)] per link, the rows of
+#: ``touchpath.geometry.dh.PAPER_DH`` as an (6, 4) array.
+PAPER_ARM_DH: Array = np.array(PAPER_DH, dtype=float)
 PAPER_ARM_DH.setflags(write=False)
 
 

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.interpolate import CubicSpline
 
+from touchpath.geometry.path import polyline_length
 from touchpath.method.errors import PlannerError
 
 Array = NDArray[np.float64]
@@ -94,8 +95,7 @@ def path_length(X: Array, n_samples: int = 2001) -> float:
     """Euclidean length of the position part of the path, metres (polyline over
     ``n_samples`` uniform parameters; 2001 samples are well under 0.1 mm off for paths of
     the paper's size)."""
-    p = evaluate(X, n_samples)[:, :3]
-    return float(np.linalg.norm(np.diff(p, axis=0), axis=1).sum())
+    return polyline_length(evaluate(X, n_samples))
 
 
 def sample_for_execution(

@@ -8,7 +8,7 @@ from touchpath.protocol.messages import (
     CheckReply,
     Command,
     CommandReply,
-    Contact,
+    ContactReport,
     ExecutorInfo,
     ExecutorState,
     Heartbeat,
@@ -64,7 +64,7 @@ def straight_trajectory(
 def example_messages() -> dict[str, Message]:
     """A deterministic example of each message kind, keyed by kind."""
     traj = straight_trajectory(samples=3).model_copy(update={**_HEADER, "stamp_ns": _STAMP})
-    contact = Contact(
+    contact = ContactReport(
         pose=[0.45, 0.0, 0.3, 0.0, 0.0, 0.0],
         wrench=[-3.1, 0.0, 0.2, 0.0, -0.06, 0.0],
         joint_positions=_JOINTS,

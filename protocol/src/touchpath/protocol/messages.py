@@ -53,7 +53,7 @@ from touchpath.protocol.messages_control import (
 from touchpath.protocol.messages_motion import (
     CheckKind,
     CheckReply,
-    Contact,
+    ContactReport,
     ExecutorState,
     Homing,
     Mode,
@@ -61,6 +61,11 @@ from touchpath.protocol.messages_motion import (
     Result,
     Trajectory,
 )
+
+Contact = ContactReport
+"""The name bridges written before ``ContactReport`` construct (``Contact(pose=..., ...)``): the
+same class, kept so they run unchanged. New code names ``ContactReport``, which does not clash
+with the method's ``touchpath.method.contact.Contact``."""
 
 MESSAGE_TYPES: tuple[type[Message], ...] = (
     Trajectory,
@@ -90,6 +95,7 @@ __all__ = [
     "Command",
     "CommandReply",
     "Contact",
+    "ContactReport",
     "DHRow",
     "ExecutorInfo",
     "ExecutorState",

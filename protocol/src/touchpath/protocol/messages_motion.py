@@ -85,8 +85,10 @@ class Trajectory(Message):
 # --- executor -> planner ---------------------------------------------------------------------
 
 
-class Contact(_Strict):
-    """What the executor measured at the moment it declared contact (inside a Result)."""
+class ContactReport(_Strict):
+    """What the executor measured at the moment it declared contact (the ``contact`` map inside a
+    Result). Not the method's ``touchpath.method.contact.Contact``, which the planner builds from
+    it; ``touchpath.protocol.messages.Contact`` is kept as an alias of this class."""
 
     pose: Pose
     """TCP pose at contact, base frame, rotation relative to the trajectory's R_ref."""
@@ -117,7 +119,7 @@ class Result(Message):
     outcome: Outcome
     reason: str = Field(default="", max_length=4096)
     """Why it was rejected or faulted; empty for reached and contact."""
-    contact: Contact | None = None
+    contact: ContactReport | None = None
     """Required iff outcome is ``contact``."""
     distance_m: NonNegFloat
     """TCP distance travelled until contact or goal, m (0 if rejected)."""
@@ -135,7 +137,7 @@ class Result(Message):
         final_joint_positions: Any,
         homing: str,
         reason: str = "",
-        contact: Contact | None = None,
+        contact: ContactReport | None = None,
         distance_m: float = 0.0,
     ) -> Result:
         """The result that ends ``traj``: its trajectory id, run id and attempt, with the

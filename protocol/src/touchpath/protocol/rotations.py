@@ -1,6 +1,7 @@
 """The few rotation formulas a bridge needs to turn wire poses into absolute orientations.
 
-NumPy only (no SciPy in the protocol). A wire pose carries a rotation vector ``r`` relative to
+NumPy only (no SciPy in the protocol); ``quat_xyzw_to_matrix`` is
+``touchpath.geometry``'s, re-imported here. A wire pose carries a rotation vector ``r`` relative to
 the trajectory's reference ``R_ref`` (quaternion ``[x, y, z, w]``); the absolute TCP
 orientation in ``base`` is ``R_abs = Rot(r) @ R_ref``.
 """
@@ -10,6 +11,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+
+from touchpath.geometry.rotations import quat_xyzw_to_matrix
+
+__all__ = ["absolute_rotation", "quat_xyzw_to_matrix", "rotvec_to_matrix"]
 
 
 def rotvec_to_matrix(r: Sequence[float] | np.ndarray) -> np.ndarray:
@@ -22,18 +27,6 @@ def rotvec_to_matrix(r: Sequence[float] | np.ndarray) -> np.ndarray:
         return np.eye(3) + k + 0.5 * (k @ k)
     k /= angle
     return np.eye(3) + np.sin(angle) * k + (1.0 - np.cos(angle)) * (k @ k)
-
-
-def quat_xyzw_to_matrix(q: Sequence[float] | np.ndarray) -> np.ndarray:
-    """(3, 3) rotation matrix of a quaternion ``[x, y, z, w]`` (normalised here)."""
-    x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
 
 
 def absolute_rotation(

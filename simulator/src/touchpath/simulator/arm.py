@@ -43,10 +43,11 @@ Decisions, and why:
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import mujoco
 import numpy as np
+
+from touchpath.geometry.dh import PAPER_DH, DHRow
 
 __all__ = [
     "ARMATURE",
@@ -73,25 +74,6 @@ __all__ = [
 ROBOT_NAME = "touchpath-paper-6dof"
 DOF = 6
 
-
-class DHRow(NamedTuple):
-    """One row of a standard DH table: joint angle offset (rad), d (m), a (m), alpha (rad)."""
-
-    offset: float
-    d: float
-    a: float
-    alpha: float
-
-
-# Table A1 of the paper: theta_i = q_i + offset_i.
-PAPER_DH: tuple[DHRow, ...] = (
-    DHRow(-np.pi / 2, 0.106, 0.0, np.pi / 2),
-    DHRow(np.pi / 2, 0.140, 0.428, np.pi),
-    DHRow(np.pi / 2, 0.135, 0.0, np.pi / 2),
-    DHRow(0.0, 0.428, 0.0, np.pi / 2),
-    DHRow(0.0, 0.111, 0.0, -np.pi / 2),
-    DHRow(np.pi / 2, 0.076, 0.0, 0.0),
-)
 
 JOINT_NAMES: tuple[str, ...] = tuple(f"joint{i + 1}" for i in range(DOF))
 JOINT_LIMITS = np.array([[-np.pi, np.pi]] * DOF)  # (6, 2) rad, [lower, upper]

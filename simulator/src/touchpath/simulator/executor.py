@@ -42,7 +42,7 @@ from touchpath.protocol.messages import (
     WorkspaceLimits,
 )
 from touchpath.simulator.arm import DOF, PAPER_ARM, ArmSpec, get_arm
-from touchpath.simulator.follow import FollowOutcome, JointPlan, follow, tick_references
+from touchpath.simulator.follow import JointPlan, TrackOutcome, follow, tick_references
 from touchpath.simulator.ik import IKSolver
 from touchpath.simulator.model import ArmModel, build_model
 from touchpath.simulator.outcomes import contact_at, rejected, stopped_in_planning
@@ -324,7 +324,7 @@ class MujocoExecutor(Executor):
         q_ref: np.ndarray,
         qd_ref: np.ndarray,
         stop_now: Callable[[], bool],
-    ) -> FollowOutcome:
+    ) -> TrackOutcome:
         """Run the 1 kHz loop along the references, snapshotting the state every tick."""
         T = len(q_ref)
         tid = traj.trajectory_id
@@ -349,7 +349,7 @@ class MujocoExecutor(Executor):
         plan: JointPlan,
         R_ref: np.ndarray,
         times: np.ndarray,
-        out: FollowOutcome,
+        out: TrackOutcome,
         refs: tuple[np.ndarray, np.ndarray],
         stop_now: Callable[[], bool],
         t_end: float,

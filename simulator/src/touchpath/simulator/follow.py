@@ -27,8 +27,8 @@ from touchpath.simulator.pose import absolute_rotations
 from touchpath.simulator.sim import ArmSim
 
 __all__ = [
-    "FollowOutcome",
     "JointPlan",
+    "TrackOutcome",
     "check_joint_speed",
     "check_tcp_speed",
     "follow",
@@ -53,8 +53,9 @@ class JointPlan(NamedTuple):
     t_path: np.ndarray
 
 
-class FollowOutcome(NamedTuple):
-    """How :func:`follow` ended.
+class TrackOutcome(NamedTuple):
+    """How :func:`follow` ended (the servo tracking one trajectory; not the method's
+    ``touchpath.method.loop.FollowOutcome``, which the planner makes of a ``Result``).
 
     ``status`` is ``reached``, ``contact`` or ``stopped``; ``time_s`` is the path time of the
     measurement; ``q`` (6,) rad, ``position`` (3,) m and ``rotation`` (3, 3) the arm state the
@@ -224,7 +225,7 @@ def follow(
     realtime: bool = False,
     on_tick: Callable[[int, np.ndarray], None] | None = None,
     tick_every: int = 20,
-) -> FollowOutcome:
+) -> TrackOutcome:
     """Run the servo along ``q_ref`` / ``qd_ref`` (T, 6), one row per 1 ms tick.
 
     After each step the wrench is measured; ``|f| > threshold_n`` (N) ends the run with
@@ -251,7 +252,7 @@ def follow(
     for k in range(T):
         if should_stop():
             pos, rot = sim.tcp()
-            return FollowOutcome("stopped", k, k * dt, sim.joints(), pos, rot, wrench, distance)
+            return TrackOutcome("stopped", k, k * dt, sim.joints(), pos, rot, wrench, distance)
         ctrl[:nref] = ref[k]
         if dynamics is not None:
             dynamics.step(model, data)
@@ -272,7 +273,7 @@ def follow(
             pos, rot = sim.tcp()
             q_at = data.qpos[adr] - dt * data.qvel[dofs]
             distance += float(np.linalg.norm(pos - last_pos))
-            return FollowOutcome("contact", k, k * dt, q_at, pos, rot, wrench.copy(), distance)
+            return TrackOutcome("contact", k, k * dt, q_at, pos, rot, wrench.copy(), distance)
         if k % 10 == 9:
             pos = data.site_xpos[site]
             distance += float(np.linalg.norm(pos - last_pos))
@@ -284,7 +285,7 @@ def follow(
     sim.hold(1)  # one more step so the kinematics in data are of the final state
     pos, rot = sim.tcp()
     distance += float(np.linalg.norm(pos - last_pos))
-    return FollowOutcome("reached", T - 1, T * dt, sim.joints(), pos, rot, wrench, distance)
+    return TrackOutcome("reached", T - 1, T * dt, sim.joints(), pos, rot, wrench, distance)
 
 
 def retrace(

@@ -25,14 +25,15 @@ from touchpath.simulator.arm import DOF
 from touchpath.simulator.model import ArmModel
 from touchpath.simulator.pose import rotation_error
 
-__all__ = ["STOPPED", "IKResult", "IKSolver", "PathIKResult"]
+__all__ = ["STOPPED", "ArmIKResult", "IKSolver", "PathIKResult"]
 
 STOPPED = "stopped on request during planning"
 """The reason of a path solve that ``should_stop`` ended."""
 
 
-class IKResult(NamedTuple):
-    """One IK solve: joints (6,) rad, success, residual position (m) and angle (rad) errors."""
+class ArmIKResult(NamedTuple):
+    """One IK solve of the simulated arm: joints (6,) rad, success, residual position (m) and
+    angle (rad) errors (not ``touchpath.method.dh_ik.IKResult``, the method's batch solve)."""
 
     q: np.ndarray
     ok: bool
@@ -122,7 +123,7 @@ class IKSolver:
         restarts: int = 0,
         rng: np.random.Generator | None = None,
         wrap: bool = True,
-    ) -> IKResult:
+    ) -> ArmIKResult:
         """Joints reaching TCP position ``p_target`` (3,) m and rotation ``R_target`` (3, 3).
 
         Starts from ``q0`` (6,) rad; on failure retries from ``restarts`` random joint
@@ -149,7 +150,7 @@ class IKSolver:
         q0: np.ndarray,
         max_iter: int | None,
         wrap: bool = True,
-    ) -> IKResult:
+    ) -> ArmIKResult:
         q = np.clip(q0.astype(float), self.lower, self.upper)
         site = self.arm.tcp_site
         iters = self.max_iter if max_iter is None else max_iter
@@ -162,7 +163,7 @@ class IKSolver:
             pos_err = float(np.linalg.norm(e[:3]))
             rot_err = float(np.linalg.norm(e[3:]))
             if pos_err <= self.pos_tol and rot_err <= self.rot_tol:
-                return IKResult(q, True, pos_err, rot_err, it)
+                return ArmIKResult(q, True, pos_err, rot_err, it)
             if it == iters:
                 break
             J = self._jac()
@@ -176,7 +177,7 @@ class IKSolver:
             if step > self.max_step:
                 dq *= self.max_step / step
             q = self._limit(q + dq, wrap)
-        return IKResult(q, False, pos_err, rot_err, iters)
+        return ArmIKResult(q, False, pos_err, rot_err, iters)
 
     def _limit(self, q: np.ndarray, wrap: bool) -> np.ndarray:
         if (q >= self.lower).all() and (q <= self.upper).all():

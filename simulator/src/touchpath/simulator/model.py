@@ -13,7 +13,7 @@ add primitives programmatically in either case.
 The scene engineer's hooks live in ``touchpath.simulator.scene_dynamics``; when that module defines
 ``perturb_spec(spec, task, rng)`` it is called on the uncompiled spec, and when it defines
 ``make_dynamics(model, data, task)`` the object it returns is stepped by the executor (see
-:class:`SceneDynamics`).
+:class:`DynamicsHook`).
 """
 
 from __future__ import annotations
@@ -33,9 +33,9 @@ __all__ = [
     "HELD_SOLREF",
     "TIMESTEP_S",
     "ArmModel",
+    "DynamicsHook",
     "ModelError",
     "Primitive",
-    "SceneDynamics",
     "build_model",
 ]
 
@@ -75,8 +75,9 @@ class Primitive(NamedTuple):
     """MuJoCo contact dimensionality: 1 frictionless, 3 with sliding friction."""
 
 
-class SceneDynamics(Protocol):
-    """What the executor calls on a scene's dynamics object every tick (duck-typed)."""
+class DynamicsHook(Protocol):
+    """What the executor calls on a scene's dynamics object every tick (duck-typed); the cart's
+    :class:`touchpath.simulator.scene_dynamics.SceneDynamics` is one."""
 
     def step(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
         """Advance the scene's own state (e.g. move a cart) before ``mj_step``."""

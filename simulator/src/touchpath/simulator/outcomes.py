@@ -1,4 +1,4 @@
-"""The Results and Contact the MuJoCo executor reports for trajectories that do not move or
+"""The Results and ContactReport the MuJoCo executor reports for trajectories that do not move or
 that end in contact.
 
 Split from :mod:`touchpath.simulator.executor` (whose :class:`MujocoExecutor` calls these).
@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from touchpath.protocol.messages import Contact, Result, Trajectory
-from touchpath.simulator.follow import FollowOutcome
+from touchpath.protocol.messages import ContactReport, Result, Trajectory
+from touchpath.simulator.follow import TrackOutcome
 from touchpath.simulator.pose import relative_rotvec
 
 
@@ -43,11 +43,13 @@ def stopped_in_planning(traj: Trajectory, q: np.ndarray) -> Result:
     )
 
 
-def contact_at(out: FollowOutcome, t_path: float, times: np.ndarray, R_ref: np.ndarray) -> Contact:
+def contact_at(
+    out: TrackOutcome, t_path: float, times: np.ndarray, R_ref: np.ndarray
+) -> ContactReport:
     """The contact a follow ended in, at trajectory time ``t_path`` s of a trajectory sampled
     at ``times`` (M,) s; the pose's rotation is relative to ``R_ref``."""
     sample = int(np.searchsorted(times, t_path, side="right") - 1)
-    return Contact(
+    return ContactReport(
         pose=np.concatenate([out.position, relative_rotvec(out.rotation, R_ref)]).tolist(),
         wrench=out.wrench.tolist(),
         joint_positions=out.q.tolist(),

@@ -13,17 +13,14 @@ import math
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from touchpath.geometry.rotations import quat_xyzw_to_matrix
+
 __all__ = [
     "absolute_rotations",
     "quat_xyzw_to_matrix",
     "relative_rotvec",
     "rotation_error",
 ]
-
-
-def quat_xyzw_to_matrix(quat_xyzw: np.ndarray) -> np.ndarray:
-    """Rotation matrix (3, 3) of a quaternion ``[x, y, z, w]`` (normalised here)."""
-    return np.asarray(Rotation.from_quat(np.asarray(quat_xyzw, dtype=float)).as_matrix())
 
 
 def absolute_rotations(rotvecs: np.ndarray, R_ref: np.ndarray) -> np.ndarray:

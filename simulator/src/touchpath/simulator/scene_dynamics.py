@@ -45,7 +45,6 @@ __all__ = [
     "build_sweep_model",
     "kinematic_sweep",
     "make_dynamics",
-    "path_length",
     "perturb_spec",
     "perturbation_offsets",
     "spline_poses",
@@ -212,11 +211,6 @@ def spline_poses(control_points: Any, n: int) -> np.ndarray:
     pts = np.asarray(control_points, dtype=float)
     spline = CubicSpline(np.linspace(0.0, 1.0, len(pts)), pts, axis=0)
     return np.asarray(spline(np.linspace(0.0, 1.0, n)))
-
-
-def path_length(poses: np.ndarray) -> float:
-    """Euclidean length (m) of the position part of sampled poses (M, 6)."""
-    return float(np.linalg.norm(np.diff(np.asarray(poses)[:, :3], axis=0), axis=1).sum())
 
 
 class SweepResult(NamedTuple):

@@ -1,0 +1,41 @@
+"""touchpath.geometry: the one definition of each shared formula, and the names re-importing it."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from touchpath.geometry import PAPER_DH, polyline_length, quat_xyzw_to_matrix
+
+
+def test_old_names_are_the_geometry_s() -> None:
+    """The protocol, the simulator and the method re-import the geometry's definitions."""
+    from touchpath.method.dh_ik import PAPER_ARM_DH
+    from touchpath.protocol import rotations
+    from touchpath.simulator import arm, pose
+
+    assert rotations.quat_xyzw_to_matrix is quat_xyzw_to_matrix
+    assert pose.quat_xyzw_to_matrix is quat_xyzw_to_matrix
+    assert arm.PAPER_DH is PAPER_DH
+    np.testing.assert_array_equal(PAPER_ARM_DH, np.array([tuple(r) for r in PAPER_DH]))
+    assert not PAPER_ARM_DH.flags.writeable
+
+
+def test_quat_xyzw_to_matrix_is_a_rotation() -> None:
+    """Normalised here; 90 deg about z turns x into y."""
+    R = quat_xyzw_to_matrix([0.0, 0.0, 2.0 * np.sin(np.pi / 4), 2.0 * np.cos(np.pi / 4)])
+    np.testing.assert_allclose(R @ [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], atol=1e-15)
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-15)
+
+
+def test_polyline_length_reads_positions_only() -> None:
+    """The sum of the segment lengths of the position part; rotations are ignored."""
+    poses = np.array([[0, 0, 0, 1, 2, 3], [3, 4, 0, 0, 0, 0], [3, 4, 1, 5, 5, 5]], dtype=float)
+    assert polyline_length(poses) == 6.0
+
+
+def test_method_path_length_is_the_spline_s_polyline() -> None:
+    """touchpath.method.spline.path_length samples the spline, then measures the polyline."""
+    from touchpath.method.spline import evaluate, path_length
+
+    X = np.array([[0, 0, 0, 0, 0, 0], [0.1, 0.2, 0, 0, 0, 0], [0.3, 0.1, 0.1, 0, 0, 0.1]])
+    assert path_length(X) == polyline_length(evaluate(X, 2001))
