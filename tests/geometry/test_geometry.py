@@ -39,3 +39,23 @@ def test_method_path_length_is_the_spline_s_polyline() -> None:
 
     X = np.array([[0, 0, 0, 0, 0, 0], [0.1, 0.2, 0, 0, 0, 0], [0.3, 0.1, 0.1, 0, 0, 0.1]])
     assert path_length(X) == polyline_length(evaluate(X, 2001))
+
+
+def test_one_workspace_type_for_the_simulator_and_the_method() -> None:
+    """The simulator's executor and the method use the geometry's Workspace; the margin shrinks
+    the reach and raises the floor for all three checks alike."""
+    from touchpath.geometry import Workspace
+    from touchpath.simulator import workspace as sim_workspace
+
+    # touchpath.method.workspace re-imports it too (tests/planner/test_workspace.py checks).
+    assert sim_workspace.Workspace is Workspace
+    ws = Workspace((0.0, 0.0, 0.0), 1.0, 0.0)
+    p = np.array([[0.5, 0.0, 0.5], [0.0, 0.0, -0.1], [0.0, 1.2, 0.1]])
+    np.testing.assert_allclose(ws.outside_m(p), [0.0, 0.1, np.hypot(1.2, 0.1) - 1.0])
+    assert ws.first_outside(p) == 1
+    assert ws.violation(p).startswith("outside workspace: sample 1 at [0.0, 0.0, -0.1] m")
+    assert ws.violation(p[:1]) == "" and ws.first_outside(p[:1]) == -1
+    shrunk = Workspace((0.0, 0.0, 0.0), 1.0, 0.0, margin_m=0.5)
+    # (0.5, 0, 0.5) is 0.707 m out, past the 0.5 m reach left; 0.5 m up, on the raised floor.
+    np.testing.assert_allclose(shrunk.outside_m(p[:1]), [np.hypot(0.5, 0.5) - 0.5])
+    assert shrunk.first_outside(p[:1]) == 0

@@ -31,7 +31,13 @@ from touchpath.method.optimizer import LeanNelderMead, Optimizer, OptimResult, i
 from touchpath.method.optimizer_jit import JitNelderMead
 from touchpath.method.params import MethodParams, preset
 from touchpath.method.spline import evaluate
-from touchpath.method.workspace import Workspace, WorkspaceGuard
+from touchpath.method.workspace import (
+    PLANNING_MARGIN_M,
+    Workspace,
+    WorkspaceGuard,
+    guard_rows,
+    path_violation,
+)
 
 Array = NDArray[np.float64]
 PE = preset("part_extraction")
@@ -312,31 +318,35 @@ def _minimize(
 def test_workspace_guard_on_a_jit_cost_runs_the_compiled_guards() -> None:
     """WorkspaceGuard around JitNelderMead on a JitCost re-optimises with the workspace as
     compiled guard rows (not the Python fallback): the optimum lies inside the workspace,
-    equals JitNelderMead on cost.with_guards(workspace.guard_rows()), its value is the
+    equals JitNelderMead on cost.with_guards(guard_rows(workspace)), its value is the
     unguarded L there, and nfev counts both runs."""
     X, contacts = _floor_case()
-    ws = Workspace(center=(0.0, 0.0, 0.106), radius_m=0.95, z_min_m=0.05)
+    ws = Workspace(
+        center=(0.0, 0.0, 0.106), radius_m=0.95, z_min_m=0.05, margin_m=PLANNING_MARGIN_M
+    )
     cost = build_jit_cost(X, contacts, PBU)
     sim = initial_simplex(cost.pack(X), PBU)
     guard = WorkspaceGuard(ws, inner=JitNelderMead(), fallback=_MustNotRun())
     res = _minimize(guard, cost, sim, PBU)
     assert guard.engaged == 1
     first = _minimize(JitNelderMead(), cost, sim, PBU)
-    assert ws.path_violation(cost.unpack(first.x)) > 0.0  # the paper's optimum leaves it
-    again = _minimize(JitNelderMead(), cost.with_guards(ws.guard_rows()), sim, PBU)
+    assert path_violation(ws, cost.unpack(first.x)) > 0.0  # the paper's optimum leaves it
+    again = _minimize(JitNelderMead(), cost.with_guards(guard_rows(ws)), sim, PBU)
     np.testing.assert_array_equal(res.x, again.x)
     assert res.nfev == first.nfev + again.nfev
     assert res.fun == cost(res.x)
     path = evaluate(cost.unpack(res.x), 201)
     assert path[:, 2].min() >= ws.z_min_m
-    assert ws.path_violation(cost.unpack(res.x)) < 1e-6  # inside the 2 cm margin, to rounding
+    assert path_violation(ws, cost.unpack(res.x)) < 1e-6  # inside the 2 cm margin, to rounding
 
 
 def test_workspace_guard_on_a_python_cost_still_uses_the_fallback() -> None:
     """A cost without with_guards (a plain callable with unpack) is guarded by the Python
     fallback, which also ends inside the workspace."""
     X, contacts = _floor_case()
-    ws = Workspace(center=(0.0, 0.0, 0.106), radius_m=0.95, z_min_m=0.05)
+    ws = Workspace(
+        center=(0.0, 0.0, 0.106), radius_m=0.95, z_min_m=0.05, margin_m=PLANNING_MARGIN_M
+    )
     jit = build_jit_cost(X, contacts, PBU)
 
     class PlainCost:

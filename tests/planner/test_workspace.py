@@ -9,7 +9,12 @@ from touchpath.method.correction import correct
 from touchpath.method.optimizer import ScipyNelderMead
 from touchpath.method.params import preset
 from touchpath.method.spline import evaluate
-from touchpath.method.workspace import Workspace, WorkspaceGuard
+from touchpath.method.workspace import (
+    PLANNING_MARGIN_M,
+    Workspace,
+    WorkspaceGuard,
+    path_violation,
+)
 
 PARAMS = preset("part_box_unloading")  # sigma_p = 0.5 m: no cheap sideways escape
 
@@ -28,12 +33,14 @@ def test_unguarded_correction_leaves_the_workspace_and_the_guard_keeps_it_inside
     params = PARAMS
     plain = correct(X, X, contacts, params, optimizer=ScipyNelderMead())
     assert evaluate(plain.X, 201)[:, 2].min() < 0.05
-    ws = Workspace(center=(0.0, 0.0, 0.106), radius_m=0.95, z_min_m=0.05)
+    ws = Workspace(
+        center=(0.0, 0.0, 0.106), radius_m=0.95, z_min_m=0.05, margin_m=PLANNING_MARGIN_M
+    )
     guard = WorkspaceGuard(ws, inner=ScipyNelderMead())
     guarded = correct(X, X, contacts, params, optimizer=guard)
     assert guard.engaged == 1
     assert evaluate(guarded.X, 201)[:, 2].min() >= 0.05
-    assert ws.path_violation(guarded.X) < 1e-6  # inside the 2 cm margin, to rounding
+    assert path_violation(ws, guarded.X) < 1e-6  # inside the 2 cm margin, to rounding
 
 
 def test_guard_changes_nothing_when_the_workspace_does_not_bind() -> None:
@@ -41,7 +48,9 @@ def test_guard_changes_nothing_when_the_workspace_does_not_bind() -> None:
     X, contacts = _floor_case()
     X[:, 2] += 1.2  # far above the floor; the reach sphere made huge so it cannot bind
     contacts = [Contact(pose=X[1], wrench=[0, 0, -10.0, 0, 0, 0])]
-    ws = Workspace(center=(0.0, 0.0, 0.106), radius_m=10.0, z_min_m=-1.0)
+    ws = Workspace(
+        center=(0.0, 0.0, 0.106), radius_m=10.0, z_min_m=-1.0, margin_m=PLANNING_MARGIN_M
+    )
     guard = WorkspaceGuard(ws, inner=ScipyNelderMead())
     guarded = correct(X, X, contacts, PARAMS, optimizer=guard)
     plain = correct(X, X, contacts, PARAMS, optimizer=ScipyNelderMead())
@@ -54,9 +63,19 @@ def test_guard_around_the_compiled_optimiser_keeps_the_path_inside() -> None:
     from touchpath.method.optimizer import make_optimizer
 
     X, contacts = _floor_case()
-    ws = Workspace(center=(0.0, 0.0, 0.106), radius_m=0.95, z_min_m=0.05)
+    ws = Workspace(
+        center=(0.0, 0.0, 0.106), radius_m=0.95, z_min_m=0.05, margin_m=PLANNING_MARGIN_M
+    )
     guard = WorkspaceGuard(ws, inner=make_optimizer(PARAMS))
     assert guard.compiled_objective
     guarded = correct(X, X, contacts, PARAMS, optimizer=guard)
     assert guard.engaged == 1
     assert evaluate(guarded.X, 201)[:, 2].min() >= 0.05
+
+
+def test_the_method_s_workspace_is_the_geometry_s() -> None:
+    """One Workspace type: touchpath.method.workspace re-imports touchpath.geometry's, which the
+    simulator's executor checks against."""
+    import touchpath.geometry
+
+    assert Workspace is touchpath.geometry.Workspace

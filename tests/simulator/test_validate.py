@@ -98,8 +98,8 @@ def test_path_leaving_the_workspace_fails_at_its_first_sample_outside(
     X[1, 2] = -0.1
     traj, poses, _ = _sampled(task, X)
     ws = executor.workspace
-    outside = (np.linalg.norm(poses[:, :3] - np.asarray(ws.center), axis=1) > ws.radius) | (
-        poses[:, 2] < ws.z_min
+    outside = (np.linalg.norm(poses[:, :3] - np.asarray(ws.center), axis=1) > ws.radius_m) | (
+        poses[:, 2] < ws.z_min_m
     )
     first = int(np.argmax(outside))
     assert outside.any() and 0 < first < len(poses) - 1 and not outside[0]
@@ -117,7 +117,7 @@ def test_path_beyond_the_reach_sphere_fails_as_workspace(
     X[1, :3] = [1.2, 0.0, 0.3]
     traj, poses, _ = _sampled(task, X)
     dist = np.linalg.norm(poses[:, :3] - np.asarray(executor.workspace.center), axis=1)
-    first = int(np.argmax(dist > executor.workspace.radius))
+    first = int(np.argmax(dist > executor.workspace.radius_m))
     assert first > 0
     reply = executor.check(traj)
     assert _failed(reply) == (first, "workspace")

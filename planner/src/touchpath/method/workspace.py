@@ -9,16 +9,20 @@ a reach sphere about the shoulder above a floor) lets the planner keep the path 
 if the optimum's path leaves the workspace (less a margin) does it optimise again from the same
 start with a penalty on the evaluation poses outside it. So when the workspace does not bind,
 results are exactly the paper's method.
+
+``Workspace`` is :class:`touchpath.geometry.workspace.Workspace` (the type the simulator's
+executor checks against), re-imported here; the planner builds it with
+``margin_m=PLANNING_MARGIN_M``.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
+from touchpath.geometry.workspace import Workspace
 from touchpath.method.optimizer import LeanNelderMead, Optimizer, OptimResult, ScipyNelderMead
 from touchpath.method.spline import basis
 
@@ -28,43 +32,31 @@ PENALTY_PER_M = 1.0e3
 """Cost added per metre of violation summed over evaluation poses: far above any G1-G4 change."""
 
 
-@dataclass(frozen=True)
-class Workspace:
-    """TCP positions allowed: within ``radius_m`` of ``center`` (base frame, m), z >= ``z_min_m``.
+PLANNING_MARGIN_M = 0.02
+"""The margin (m) the planner keeps its paths inside the executor's workspace
+(``Workspace(..., margin_m=PLANNING_MARGIN_M)``), for the tracking and sampling differences
+between the planner's spline and the executor's samples."""
 
-    ``margin_m`` keeps the planned path this far inside, for the tracking and sampling
-    differences between the planner's spline and the executor's samples.
-    """
 
-    center: tuple[float, float, float]
-    radius_m: float
-    z_min_m: float
-    margin_m: float = 0.02
+def guard_rows(workspace: Workspace) -> Array:
+    """The workspace as compiled-objective guards (touchpath.method.guards): reach and floor,
+    shrunk by its margin, ``PENALTY_PER_M`` per metre of violation per evaluation pose."""
+    from touchpath.method.guards import floor_row, reach_row
 
-    def violation(self, positions: Array) -> Array:
-        """Per position (M, 3) how far (m) it is outside the shrunk workspace, 0 inside."""
-        dist = np.linalg.norm(positions - np.asarray(self.center), axis=1)  # (M,)
-        out_reach = np.maximum(0.0, dist - (self.radius_m - self.margin_m))
-        below = np.maximum(0.0, (self.z_min_m + self.margin_m) - positions[:, 2])
-        return out_reach + below
+    ws = workspace
+    return np.vstack(
+        [
+            reach_row(np.asarray(ws.center), ws.radius_m - ws.margin_m, PENALTY_PER_M),
+            floor_row(ws.z_min_m + ws.margin_m, PENALTY_PER_M),
+        ]
+    )
 
-    def guard_rows(self) -> Array:
-        """The workspace as compiled-objective guards (touchpath.method.guards): reach and floor,
-        shrunk
-        by the margin, ``PENALTY_PER_M`` per metre of violation per evaluation pose."""
-        from touchpath.method.guards import floor_row, reach_row
 
-        return np.vstack(
-            [
-                reach_row(np.asarray(self.center), self.radius_m - self.margin_m, PENALTY_PER_M),
-                floor_row(self.z_min_m + self.margin_m, PENALTY_PER_M),
-            ]
-        )
-
-    def path_violation(self, X: Array, n_samples: int = 201) -> float:
-        """Summed violation (m) of the spline through control points X (N, 6)."""
-        p = basis(X.shape[0], n_samples) @ X[:, :3]  # (n_samples, 3)
-        return float(self.violation(p).sum())
+def path_violation(workspace: Workspace, X: Array, n_samples: int = 201) -> float:
+    """Summed violation (m) of the spline through control points X (N, 6) of the workspace
+    shrunk by its margin."""
+    p = basis(X.shape[0], n_samples) @ X[:, :3]  # (n_samples, 3)
+    return float(workspace.outside_m(p).sum())
 
 
 class WorkspaceGuard:
@@ -86,12 +78,10 @@ class WorkspaceGuard:
         """How many optimisations needed the penalty (for logs and tests)."""
 
     @property
-    def compiled_objective(self) -> bool:
-        """Whether the inner optimiser runs the compiled objective (touchpath.method.correction
-        asks)."""
-        from touchpath.method.optimizer_jit import JitNelderMead
-
-        return isinstance(self.inner, JitNelderMead)
+    def backend(self) -> Backend:
+        """The objective the inner optimiser runs (touchpath.method.optimizer.Backend; the
+        default inner, SciPy's, runs the NumPy one): correct() builds that one."""
+        return self.inner.backend if self.inner is not None else ScipyNelderMead.backend
 
     def minimize(
         self,
@@ -106,18 +96,18 @@ class WorkspaceGuard:
         inner = self.inner if self.inner is not None else ScipyNelderMead()
         res = inner.minimize(fun, simplex, maxfev=maxfev, fatol=fatol, xatol=xatol)
         unpack = fun.unpack  # type: ignore[attr-defined]
-        if self.workspace.path_violation(unpack(res.x)) == 0.0:
+        if path_violation(self.workspace, unpack(res.x)) == 0.0:
             return res
         self.engaged += 1
         with_guards = getattr(fun, "with_guards", None)
         if with_guards is not None:
             # The compiled objective takes the same penalty as guard rows: no Python per call.
-            guarded_fun = with_guards(self.workspace.guard_rows())
+            guarded_fun = with_guards(guard_rows(self.workspace))
             again = inner.minimize(guarded_fun, simplex, maxfev=maxfev, fatol=fatol, xatol=xatol)
             return again._replace(fun=float(fun(again.x)), nfev=res.nfev + again.nfev)
 
         def guarded(z: Array) -> float:
-            return float(fun(z)) + PENALTY_PER_M * self.workspace.path_violation(unpack(z), 101)
+            return float(fun(z)) + PENALTY_PER_M * path_violation(self.workspace, unpack(z), 101)
 
         again = self.fallback.minimize(guarded, simplex, maxfev=maxfev, fatol=fatol, xatol=xatol)
         # Report the method's own cost at the guarded optimum, so costs stay comparable.

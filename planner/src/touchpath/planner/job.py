@@ -27,7 +27,7 @@ from touchpath.method.loop import Checker, Infeasible, LoopEvent, LoopState, run
 from touchpath.method.optimizer import make_optimizer
 from touchpath.method.params import AUTO, MethodParams, preset
 from touchpath.method.spline import path_length
-from touchpath.method.workspace import Workspace, WorkspaceGuard
+from touchpath.method.workspace import PLANNING_MARGIN_M, Workspace, WorkspaceGuard
 from touchpath.planner.remote import (
     ExecutorLink,
     ExecutorRefusedError,
@@ -286,7 +286,8 @@ def _workspace_guard(ctx: JobContext, params: MethodParams) -> WorkspaceGuard | 
         return None
     w = info.workspace
     center = (float(w.center[0]), float(w.center[1]), float(w.center[2]))
-    return WorkspaceGuard(Workspace(center, w.radius_m, w.z_min_m), inner=make_optimizer(params))
+    ws = Workspace(center, w.radius_m, w.z_min_m, margin_m=PLANNING_MARGIN_M)
+    return WorkspaceGuard(ws, inner=make_optimizer(params))
 
 
 def _checker(ctx: JobContext, task: TaskSpec, follower: RemoteFollower) -> Checker | None:

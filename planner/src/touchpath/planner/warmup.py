@@ -29,9 +29,8 @@ from touchpath.method import jit_target
 from touchpath.method.contact import Contact
 from touchpath.method.correction import correct
 from touchpath.method.optimizer import make_optimizer
-from touchpath.method.optimizer_jit import jit_compile_stats
 from touchpath.method.params import preset
-from touchpath.method.workspace import Workspace, WorkspaceGuard
+from touchpath.method.workspace import PLANNING_MARGIN_M, Workspace, WorkspaceGuard
 
 __all__ = ["WarmUp", "warm_up"]
 
@@ -70,9 +69,12 @@ def warm_up(preset_name: str = "part_extraction") -> WarmUp:
     """Run one correction on a tiny problem (compiling or loading the compiled optimiser),
     then a second one to show it is warm; see the module docstring."""
     jit_target.configure()  # the vector width must be chosen before anything compiles
+    from touchpath.method.optimizer_jit import jit_compile_stats  # a compiled module
+
     params = preset(preset_name)
     X, contacts = _tiny_problem()
-    guard = WorkspaceGuard(Workspace((0.0, 0.0, 0.3), 1.0, 0.0), inner=make_optimizer(params))
+    ws = Workspace((0.0, 0.0, 0.3), 1.0, 0.0, margin_m=PLANNING_MARGIN_M)
+    guard = WorkspaceGuard(ws, inner=make_optimizer(params))
     t0 = time.perf_counter()
     correct(X, X, contacts, params, optimizer=guard)
     first = time.perf_counter() - t0

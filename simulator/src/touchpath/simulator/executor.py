@@ -176,8 +176,8 @@ class MujocoExecutor(Executor):
             scene=self.scene,
             workspace=WorkspaceLimits(
                 center=list(self.workspace.center),
-                radius_m=self.workspace.radius,
-                z_min_m=self.workspace.z_min,
+                radius_m=self.workspace.radius_m,
+                z_min_m=self.workspace.z_min_m,
             ),
         )
 

@@ -19,6 +19,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from touchpath.geometry.workspace import Workspace
 from touchpath.protocol.messages import Trajectory
 from touchpath.simulator.follow import (
     JointPlan,
@@ -58,13 +59,6 @@ def _sample_at(times: np.ndarray, t: float) -> int:
     return int(np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 1))
 
 
-def _first_outside(workspace: object, positions: np.ndarray) -> int:
-    center = np.asarray(workspace.center)  # type: ignore[attr-defined]
-    dist = np.linalg.norm(positions - center, axis=1)  # (M,)
-    bad = np.flatnonzero((dist > workspace.radius) | (positions[:, 2] < workspace.z_min))  # type: ignore[attr-defined]
-    return int(bad[0]) if len(bad) else -1
-
-
 def _ik_kind(reason: str) -> str:
     if "singularity" in reason or "branch jump" in reason:
         return "singularity"
@@ -76,7 +70,7 @@ def _ik_kind(reason: str) -> str:
 def validate_trajectory(
     traj: Trajectory,
     ik: IKSolver,
-    workspace: object,
+    workspace: Workspace,
     max_tcp_speed: float,
     max_tcp_angular_speed: float,
     q_start: np.ndarray,
@@ -84,7 +78,7 @@ def validate_trajectory(
 ) -> Verdict:
     """Check ``traj`` as the executor does before motion; IK warm-started from ``q_start`` (6,).
 
-    ``workspace`` is a :class:`touchpath.simulator.executor.Workspace`; ``max_tcp_speed`` (m/s) the
+    ``workspace`` is a :class:`touchpath.geometry.workspace.Workspace`; ``max_tcp_speed`` (m/s) the
     executor's own ceiling (the trajectory's ``max_tcp_speed_m_s`` may only lower it).
     ``should_stop()`` is polled along the IK (the long part): when it turns True the verdict
     has kind :data:`STOPPED_KIND` at once.
@@ -101,9 +95,9 @@ def validate_trajectory(
         return _fail(0, "invalid", f"frame must be 'base', got {traj.frame!r}")
     if len(times) < 2 or np.any(np.diff(times) <= 0.0):
         return _fail(0, "invalid", "times must be strictly increasing")
-    k = _first_outside(workspace, poses[:, :3])
+    k = workspace.first_outside(poses[:, :3])
     if k >= 0:
-        why = workspace.violation(poses[:, :3])  # type: ignore[attr-defined]
+        why = workspace.violation(poses[:, :3])
         return _fail(k, "workspace", why)
     limit = min(float(traj.max_tcp_speed_m_s), max_tcp_speed)
     why = check_tcp_speed(poses, times, limit, max_tcp_angular_speed)
