@@ -24,14 +24,16 @@ from touchpath.scenes.task import HeldGeom, TaskSpec, load_task
 
 
 def _rule(L: float) -> dict[str, float]:
-    """The widths the module docstring gives for an object of size L (m)."""
-    clear = min(max(0.5 * L, 0.05), 0.10)
+    """The widths the module docstring gives for a held object of bounding radius L (m):
+    from its diameter D = 2 L."""
+    D = 2 * L
+    clear = min(max(0.5 * D, 0.05), 0.10)
     return {
-        "sigma_p": min(max(0.35 * L, 0.03), 0.15),
+        "sigma_p": min(max(0.35 * D, 0.03), 0.15),
         "gamma_p": clear,
         "beta_p": clear,
-        "b_p": min(max(0.4 * L, 0.04), 0.10),
-        "d_r": min(max(L, 0.05), 0.30),
+        "b_p": min(max(0.4 * D, 0.04), 0.10),
+        "d_r": min(max(D, 0.05), 0.30),
     }
 
 
@@ -44,17 +46,17 @@ def _widths(p: MethodParams) -> dict[str, float]:
     [
         # small: every width at its lower clip
         (0.02, {"sigma_p": 0.03, "gamma_p": 0.05, "beta_p": 0.05, "b_p": 0.04, "d_r": 0.05}),
-        # medium: every width proportional to L, none clipped
-        (0.15, {"sigma_p": 0.0525, "gamma_p": 0.075, "beta_p": 0.075, "b_p": 0.06, "d_r": 0.15}),
+        # medium: sigma_p and d_r proportional to D = 2 L, the others at their upper clip
+        (0.15, {"sigma_p": 0.105, "gamma_p": 0.10, "beta_p": 0.10, "b_p": 0.10, "d_r": 0.30}),
         # large: every width at its upper clip
         (1.0, {"sigma_p": 0.15, "gamma_p": 0.10, "beta_p": 0.10, "b_p": 0.10, "d_r": 0.30}),
     ],
     ids=["small", "medium", "large"],
 )
 def test_auto_widths_follow_the_documented_rule(size_m: float, expected: dict[str, float]) -> None:
-    """sigma_p = clip(0.35 L, 0.03, 0.15), gamma_p = beta_p = clip(0.5 L, 0.05, 0.10),
-    b_p = clip(0.4 L, 0.04, 0.10), d_r = clip(L, 0.05, 0.30) for a small, a medium and a large
-    object."""
+    """sigma_p = clip(0.35 D, 0.03, 0.15), gamma_p = beta_p = clip(0.5 D, 0.05, 0.10),
+    b_p = clip(0.4 D, 0.04, 0.10), d_r = clip(D, 0.05, 0.30) with D = 2 L for a small, a medium
+    and a large held object."""
     got = _widths(auto_params(size_m))
     assert got == pytest.approx(expected, rel=1e-12)
     assert got == pytest.approx(_rule(size_m), rel=1e-12)
@@ -101,7 +103,7 @@ def test_auto_without_a_usable_size_uses_the_default_size(size: float | None) ->
 def test_auto_overrides_apply_and_are_validated() -> None:
     """Field overrides replace the derived values; unknown names are an error."""
     p = auto_params(0.15, sigma_p=0.2, insertion=False)
-    assert (p.sigma_p, p.insertion, p.d_r) == (0.2, False, 0.15)
+    assert (p.sigma_p, p.insertion, p.d_r) == (0.2, False, 0.30)
     with pytest.raises(ValueError):
         auto_params(0.15, no_such_field=1.0)
 

@@ -62,12 +62,13 @@ def test_a_near_central_hit_is_corrected_without_turning_the_object() -> None:
     assert _largest_turn(turned.X) > 0.1
 
 
-def test_an_off_centre_hit_still_turns_the_object_about_the_moment() -> None:
-    """An 8 cm lever (above L / 4): the correction turns the object in the moment's sense
-    (+z) by more than 0.1 rad at some control point; with that moment left out it does not
-    (< 0.01 rad about z)."""
+def test_an_off_centre_hit_still_turns_the_object_about_the_moment_axis() -> None:
+    """An 8 cm lever (above L / 4): the moment is kept, and the correction turns the object
+    about z (the moment's axis) by more than 0.1 rad at some control point; with that moment
+    left out it does not (< 0.01 rad about z). (Which sense the optimum turns is h^v's
+    business, tested in test_cost.py.)"""
     params = auto_params(SIZE_M)
     rep = correct(X_TAUGHT, X_TAUGHT, [_hit(0.08)], params)
     unturned = correct(X_TAUGHT, X_TAUGHT, [_hit(0.08)], params.replace(min_lever_m=1.0))
-    assert float(np.max(rep.X[:, 5])) > 0.1
+    assert float(np.max(np.abs(rep.X[:, 5]))) > 0.1
     assert float(np.max(np.abs(unturned.X[:, 5]))) < 0.01

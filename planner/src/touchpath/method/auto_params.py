@@ -4,15 +4,17 @@ Table 1 gives three hand-picked sets, one per paper task. The widths in them are
 the cell: how far across the force a contact's cost reaches (sigma_p), how far along it the
 path must move to clear it (gamma_p, beta_p), how near the contact h^p counts as "in the
 vicinity" (b_p), which control points a contact concerns (d_r). For a new task they follow
-from one length, the held object's size L (its bounding radius about the TCP, m):
+from one length, the held object's diameter D = 2 L (L its bounding radius about the TCP, m):
 
-    sigma_p = clip(0.35 L, 0.03, 0.15)     gamma_p = beta_p = clip(0.5 L, 0.05, 0.10)
-    b_p     = clip(0.4 L, 0.04, 0.10)      d_r     = clip(L, 0.05, 0.30)
+    sigma_p = clip(0.35 D, 0.03, 0.15)     gamma_p = beta_p = clip(0.5 D, 0.05, 0.10)
+    b_p     = clip(0.4 D, 0.04, 0.10)      d_r     = clip(D, 0.05, 0.30)
     min_lever_m = 0.25 L
 
 so a contact's cost is about as wide as the object that touched (a wide cost on a small part
 sends the path far away; the paper's part box used 0.5 m), the path clears a contact by about
-half the object, and a contact concerns the control points within one object length. The
+half the object, and a contact concerns the control points within one object length. (The
+first rule used the radius L in place of D: measured on the generalization scenes it made
+steps too short to reach past an edge; docs/method.md section 10.) The
 weights are Table 1(c)'s (part extraction: orientation on, moderate shape terms) with the
 orientation weight of W at Table 1(b)'s 0.5, between the two tasks that turn the object.
 A contact whose force passes within L / 4 of the TCP gives no orientation term
@@ -23,8 +25,10 @@ size, keeps every moment.
 L comes from the task's ``held_object`` when it is given; a hardware cell may give none,
 and then L is estimated from the contacts themselves: the median lever arm |n| / |f| of the
 contacts with a force (the moment about the TCP is r x f, so |n| / |f| is the distance from
-the TCP to the force's line of action, at most the object's reach). Before any contact, and
-without either, L = 0.10 m.
+the TCP to the force's line of action, at most the object's reach), and the widths follow
+from that L itself (D = L): on the doc executor's gap case the diameter rule, applied to this
+estimate, fails where the estimate as it is passes. Before any contact, and without either,
+L = 0.10 m (also used as it is).
 """
 
 from __future__ import annotations
@@ -81,23 +85,26 @@ def auto_params(size_m: float | None, *, measured: bool = True, **overrides: Any
     unknown size."""
     known = size_m is not None and bool(np.isfinite(size_m)) and size_m > 0
     L = float(size_m) if known and size_m is not None else DEFAULT_SIZE_M
-    clear = float(np.clip(0.5 * L, 0.05, 0.10))
+    # Widths from the held object's diameter; an estimate from lever arms (or the default
+    # size) is used as it is (docs/method.md section 10).
+    D = 2.0 * L if known and measured else L
+    clear = float(np.clip(0.5 * D, 0.05, 0.10))
     base = MethodParams(
         alpha=(1, 10, 10, 5),
         beta_p=clear,
         gamma_p=clear,
-        sigma_p=float(np.clip(0.35 * L, 0.03, 0.15)),
+        sigma_p=float(np.clip(0.35 * D, 0.03, 0.15)),
         a_v=5.0,
         b_v=np.pi / 12,
         a_psi=20.0,
         b_psi=0.1,
         a_p=10.0,
-        b_p=float(np.clip(0.4 * L, 0.04, 0.10)),
+        b_p=float(np.clip(0.4 * D, 0.04, 0.10)),
         w1_p=1.0,
         w1_o=1.0,
         w_p=20.0,
         w_o=0.5,
-        d_r=float(np.clip(L, 0.05, 0.30)),
+        d_r=float(np.clip(D, 0.05, 0.30)),
         d_g=0.01,
         # The rule needs a size that is not itself made of lever arms (contacts) or a guess.
         min_lever_m=MIN_LEVER_FRACTION * L if known and measured else 0.0,
