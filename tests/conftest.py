@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import os
 import signal
 import subprocess
@@ -14,6 +15,13 @@ import pytest
 from touchpath.protocol.session import free_loopback_port
 
 REPO = Path(__file__).resolve().parents[1]
+
+_HAS_PLANNER = all(importlib.util.find_spec(m) for m in ("numba", "touchpath.method"))
+if _HAS_PLANNER:
+    from touchpath.method import jit_target
+
+    # Before any test module imports the compiled objective (it refuses otherwise).
+    jit_target.configure()
 
 
 @pytest.fixture

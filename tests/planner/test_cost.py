@@ -11,7 +11,6 @@ from touchpath.method.cost import (
     G2,
     G3,
     G4,
-    build_cost,
     g1_orientation,
     g1_position,
     h_p,
@@ -19,7 +18,7 @@ from touchpath.method.cost import (
     reference_terms,
     weight_matrix,
 )
-from touchpath.method.cost_kernel import quat_conj_right_matrices, rotvec_to_quat
+from touchpath.method.cost_kernel import build_cost, quat_conj_right_matrices, rotvec_to_quat
 from touchpath.method.params import preset
 
 P = preset("part_extraction")  # beta_p = gamma_p = 0.1, sigma_p = 0.05

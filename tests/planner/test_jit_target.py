@@ -23,6 +23,7 @@ _PROBE = """
 import json, sys
 import numpy as np
 from touchpath.method import jit_target
+jit_target.configure()
 from touchpath.bench.optimizer import load_cases
 from touchpath.method.contact import contacts_from_json
 from touchpath.method.cost_jit import build_jit_cost

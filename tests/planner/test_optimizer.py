@@ -11,7 +11,7 @@ import scipy.optimize
 from touchpath.method import nelder_mead_jit
 from touchpath.method.contact import Contact
 from touchpath.method.correction import correct
-from touchpath.method.cost import build_cost
+from touchpath.method.cost_kernel import build_cost
 from touchpath.method.optimizer import (
     LeanNelderMead,
     ScipyNelderMead,

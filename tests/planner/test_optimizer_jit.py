@@ -10,6 +10,7 @@ from touchpath.method.contact import Contact, contacts_from_json
 from touchpath.method.correction import correct
 from touchpath.method.cost_jit import build_jit_cost
 from touchpath.method.cost_kernel import build_cost
+from touchpath.method.errors import PlannerError
 from touchpath.method.optimizer import (
     LeanNelderMead,
     ScipyNelderMead,
@@ -70,23 +71,27 @@ def test_compiled_nelder_mead_counts_the_budget_as_scipy() -> None:
         np.testing.assert_array_equal(a.x, b.x)
 
 
-def test_compiled_nelder_mead_takes_a_python_callable_through_the_lean_path() -> None:
-    """A plain Python objective is minimised with LeanNelderMead's (= SciPy's) steps."""
+def test_compiled_nelder_mead_refuses_a_python_callable() -> None:
+    """A plain Python objective is an error for the compiled optimiser (no silent Python
+    fallback); LeanNelderMead, the same steps in Python, minimises it."""
     sim = per_kind_simplex(np.zeros(6), 0.05, 0.3)
 
     def fun(z: np.ndarray) -> float:
         return float(np.sum((z - np.arange(6) * 0.1) ** 2))
 
-    a = JitNelderMead().minimize(fun, sim, maxfev=3000, fatol=1e-8, xatol=1e-8)
+    with pytest.raises(PlannerError, match="JitCost"):
+        JitNelderMead().minimize(fun, sim, maxfev=3000, fatol=1e-8, xatol=1e-8)
     b = LeanNelderMead().minimize(fun, sim, maxfev=3000, fatol=1e-8, xatol=1e-8)
-    assert (a.nfev, a.nit, a.fun) == (b.nfev, b.nit, b.fun)
-    np.testing.assert_array_equal(a.x, b.x)
-    np.testing.assert_allclose(a.x, np.arange(6) * 0.1, atol=1e-4)
+    np.testing.assert_allclose(b.x, np.arange(6) * 0.1, atol=1e-4)
 
 
 def test_jit_is_the_default_and_scipy_and_lean_stay_selectable() -> None:
-    """params.optimizer defaults to "jit"; "scipy" and "lean" pick the Python optimisers."""
+    """params.optimizer defaults to "jit"; "scipy" and "lean" pick the Python optimisers;
+    each declares its backend; for the baseline "jit" names LeanNelderMead."""
     assert isinstance(make_optimizer(preset("part_extraction")), JitNelderMead)
+    assert make_optimizer(preset("part_extraction")).backend == "compiled"
+    assert isinstance(make_optimizer(preset("part_extraction"), "baseline"), LeanNelderMead)
+    assert make_optimizer(preset("part_extraction", optimizer="scipy")).backend == "numpy"
     assert isinstance(make_optimizer(preset("part_extraction", optimizer="scipy")), ScipyNelderMead)
     assert isinstance(make_optimizer(preset("part_extraction", optimizer="lean")), LeanNelderMead)
 
@@ -137,3 +142,5 @@ def test_baseline_with_default_params_runs_its_python_cost() -> None:
     b = correct(X, X, [c], params.replace(optimizer="scipy"), method="baseline", ik=ik)
     assert a.nfev == b.nfev
     np.testing.assert_array_equal(a.X, b.X)
+    with pytest.raises(PlannerError, match="no compiled form"):
+        correct(X, X, [c], params, method="baseline", ik=ik, optimizer=JitNelderMead())

@@ -67,7 +67,7 @@ def test_guard_around_the_compiled_optimiser_keeps_the_path_inside() -> None:
         center=(0.0, 0.0, 0.106), radius_m=0.95, z_min_m=0.05, margin_m=PLANNING_MARGIN_M
     )
     guard = WorkspaceGuard(ws, inner=make_optimizer(PARAMS))
-    assert guard.compiled_objective
+    assert guard.backend == "compiled"
     guarded = correct(X, X, contacts, PARAMS, optimizer=guard)
     assert guard.engaged == 1
     assert evaluate(guarded.X, 201)[:, 2].min() >= 0.05

@@ -40,17 +40,20 @@ import argparse
 import json
 import statistics
 import time
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from touchpath.bench.optimizer import BENCH_DATA
+from touchpath.method import jit_target
 from touchpath.method.contact import Contact, contacts_from_json
 from touchpath.method.correction import correct
-from touchpath.method.cost_jit import JitCost, build_jit_cost
 from touchpath.method.optimizer import ScipyNelderMead, initial_simplex
 from touchpath.method.params import MethodParams, preset
+
+if TYPE_CHECKING:
+    from touchpath.method.cost_jit import JitCost
 
 SIZES = (1, 2, 5, 10, 20, 50, 100)
 HISTORIES = ("clustered", "spread")
@@ -142,6 +145,9 @@ def evaluated_points(
 def time_size(case: dict[str, Any], kind: str, n: int, repeats: int) -> dict[str, Any]:
     """Median times of one correction and of one evaluation with the ``kind`` history of
     ``n`` contacts (module docstring)."""
+    jit_target.configure()  # numba's CPU features, before the compiled modules are imported
+    from touchpath.method.cost_jit import build_jit_cost
+
     params = preset(case["preset"], **case.get("overrides", {}))
     X_init = np.array(case["X_init"], dtype=float)
     X = np.array(case["X"], dtype=float)

@@ -16,7 +16,8 @@ new
   SciPy CubicSpline per evaluation, a Python loop over contacts, SciPy Rotation objects;
   ``reference_*``).
 
-numba compiles the compiled functions on their first call, or loads them from its cache
+The benchmark calls :func:`touchpath.method.jit_target.configure` before it imports the compiled
+modules. numba compiles the compiled functions on their first call, or loads them from its cache
 (``__pycache__``) when an earlier process compiled them. Before any timing, one warm-up
 optimisation per case is run and not timed, so the timings exclude compilation; the first
 warm-up's wall seconds are reported as ``jit_first_call_seconds`` (compilation or cache
@@ -51,7 +52,6 @@ from numpy.typing import NDArray
 from touchpath.method import jit_target
 from touchpath.method.contact import contacts_from_json
 from touchpath.method.cost import reference_cost
-from touchpath.method.cost_jit import build_jit_cost
 from touchpath.method.cost_kernel import build_cost
 from touchpath.method.optimizer import (
     LeanNelderMead,
@@ -59,7 +59,6 @@ from touchpath.method.optimizer import (
     ScipyNelderMead,
     initial_simplex,
 )
-from touchpath.method.optimizer_jit import JitNelderMead, jit_compile_stats
 from touchpath.method.params import preset
 
 Array = NDArray[np.float64]
@@ -98,6 +97,10 @@ def bench_case(
     case: dict[str, Any], repeats: int = 5, reference_repeats: int = 5
 ) -> dict[str, Any]:
     """Time one stored optimisation; see the module docstring for the fields."""
+    jit_target.configure()  # numba's CPU features, before the compiled modules are imported
+    from touchpath.method.cost_jit import build_jit_cost
+    from touchpath.method.optimizer_jit import JitNelderMead
+
     params = preset(case["preset"], **case.get("overrides", {}))
     X_init = np.array(case["X_init"], dtype=float)
     X = np.array(case["X"], dtype=float)
@@ -169,6 +172,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark; exit code 0 (the targets are reported, not enforced)."""
+    jit_target.configure()  # numba's CPU features, before the compiled modules are imported
+    from touchpath.method.cost_jit import build_jit_cost
+    from touchpath.method.optimizer_jit import JitNelderMead, jit_compile_stats
+
     cases = load_cases(args.data)
     if args.case:
         cases = [c for c in cases if c["name"] in set(args.case)]

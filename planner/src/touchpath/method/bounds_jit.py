@@ -50,7 +50,7 @@ _B_MARGIN = 1e-9
 _B_MARGIN_REL = 1e-14
 _B_SLACK = 1e-9
 
-jit_target.configure()  # before anything here is compiled or loaded from the cache
+jit_target.require_configured()  # configure() ran: the CPU features are chosen
 jit_cache.install()  # one cache stamp for all the objective's files (see jit_cache)
 
 

@@ -7,21 +7,23 @@ from __future__ import annotations
 import time
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
+from touchpath.method import jit_target
 from touchpath.method.baseline import IK, build_baseline_cost
 from touchpath.method.contact import Contact, without_short_levers
-from touchpath.method.cost_jit import JitCost, build_jit_cost
 from touchpath.method.cost_kernel import CostFunction, build_cost
 from touchpath.method.errors import PlannerError
 from touchpath.method.guards import guard_penalty, no_guards
 from touchpath.method.insertion import decide_insertion, insert_control_point
-from touchpath.method.optimizer import Optimizer, initial_simplex, make_optimizer
-from touchpath.method.optimizer_jit import JitNelderMead
+from touchpath.method.optimizer import BACKENDS, Backend, Optimizer, initial_simplex, make_optimizer
 from touchpath.method.params import MethodParams
+
+if TYPE_CHECKING:
+    from touchpath.method.cost_jit import JitCost
 
 Array = NDArray[np.float64]
 Method = Literal["proposed", "baseline"]
@@ -61,24 +63,38 @@ def build_method_cost(
     method: str = "proposed",
     ik: IK | None = None,
     *,
-    compiled: bool = False,
+    backend: Backend,
     guards: Array | None = None,
 ) -> CostFunction | JitCost | GuardedCost:
-    """The objective of ``method`` ("proposed" or "baseline"; the baseline needs ``ik``).
+    """The objective of ``method`` ("proposed" or "baseline"; the baseline needs ``ik``) in
+    the form ``backend`` names (:data:`touchpath.method.optimizer.Backend`), the one an
+    optimiser declares as its ``backend``.
 
-    ``compiled``: the proposed method's objective as :class:`touchpath.method.cost_jit.JitCost` (for
-    :class:`touchpath.method.optimizer_jit.JitNelderMead`); the baseline's calls a Python IK and is
-    always the NumPy kernel's.
+    "compiled": :class:`touchpath.method.cost_jit.JitCost` (for
+    :class:`touchpath.method.optimizer_jit.JitNelderMead`), the proposed method only: the
+    baseline's calls a Python IK, asking for it compiled is an error. "numpy": the NumPy
+    kernel's :class:`touchpath.method.cost_kernel.CostFunction` (the baseline's with its
+    joint-space G1), with the guards as a :class:`GuardedCost` when there are any.
     """
+    if backend not in BACKENDS:
+        raise PlannerError(f"unknown backend {backend!r}; valid: {list(BACKENDS)}")
     has_guards = guards is not None and len(guards) > 0
     if method == "proposed":
-        if compiled:
+        if backend == "compiled":
+            jit_target.configure()  # before the compiled modules are imported
+            from touchpath.method.cost_jit import build_jit_cost
+
             return build_jit_cost(X_init, contacts, params, guards)
         cost = build_cost(X_init, contacts, params)
         return GuardedCost(cost, guards) if has_guards else cost
     if method == "baseline":
         if ik is None:
             raise PlannerError("method 'baseline' needs an ik(poses (M, 6)) -> joints callable")
+        if backend == "compiled":
+            raise PlannerError(
+                "the baseline's objective calls a Python IK and has no compiled form; use a "
+                "'numpy' optimiser (make_optimizer(params, 'baseline') gives one)"
+            )
         cost = build_baseline_cost(X_init, contacts, params, ik)
         return GuardedCost(cost, guards) if has_guards else cost
     raise PlannerError(f"unknown method {method!r}; valid: {list(METHODS)}")
@@ -118,7 +134,9 @@ def correct(
 
     Start and goal stay fixed; the N - 2 interior points are optimised by Nelder-Mead from
     X with maxfev = maxfev_per_dof * D, by ``optimizer`` or the one ``params.optimizer``
-    names (by default the compiled one, on the compiled objective). With only start and
+    names for ``method`` (:func:`touchpath.method.optimizer.make_optimizer`: by default the
+    compiled one for the proposed method, LeanNelderMead for the baseline), on the objective
+    in the form the optimiser's ``backend`` names. With only start and
     goal (N = 2) there is nothing to move, so the segment's midpoint is inserted first (into
     X and X_init). Afterwards the insertion test of 4.5 may add one point
     (``params.insertion`` and ``insertion``). ``guards`` (K, 10): rows of
@@ -136,12 +154,12 @@ def correct(
         X = np.vstack([X[0], 0.5 * (X[0] + X[1]), X[1]])
         X_init = np.vstack([X_init[0], 0.5 * (X_init[0] + X_init[1]), X_init[1]])
         inserted, index = True, 1
-    opt = optimizer if optimizer is not None else make_optimizer(params)
-    # The compiled optimiser runs a compiled objective; given a Python callable (the
-    # baseline's) it takes the same steps in Python (LeanNelderMead).
-    # Wrappers (touchpath.method.workspace.WorkspaceGuard) say whether their inner optimiser is it.
-    compiled = isinstance(opt, JitNelderMead) or bool(getattr(opt, "compiled_objective", False))
-    cost = build_method_cost(X_init, contacts, params, method, ik, compiled=compiled, guards=guards)
+    opt = optimizer if optimizer is not None else make_optimizer(params, method)
+    # The objective is built in the form the optimiser declares (wrappers such as
+    # touchpath.method.workspace.WorkspaceGuard forward their inner optimiser's).
+    cost = build_method_cost(
+        X_init, contacts, params, method, ik, backend=opt.backend, guards=guards
+    )
     z0 = cost.pack(X)
     d = X.shape[0] - 2
     res = opt.minimize(

@@ -2,9 +2,10 @@
 
 The functions here transcribe the equations directly, one contact at a time and vectorised
 over evaluation poses only, with SciPy's ``Rotation`` for the rotation maths. They are the
-specification and the reference; the optimiser uses the equivalent fast kernel in
-:mod:`touchpath.method.cost_kernel`, built by :func:`build_cost`, which a test holds to these
-functions at 1e-9.
+specification and the reference, and import nothing of the fast objectives: the NumPy kernel
+:mod:`touchpath.method.cost_kernel` (held to these functions at 1e-9 by a test) and the compiled
+:mod:`touchpath.method.cost_jit` (held to the kernel at 1e-12) follow them, and
+:func:`touchpath.method.correction.build_method_cost` builds the one an optimiser runs.
 
 Reconstructions (docs/method.md section 2, ours, not the paper's text): g1^p (the lost (11)-(15)),
 h^v (lost), h^psi (17) with its b_psi, and h^p (18) with its sign turned so that it is large
@@ -25,12 +26,6 @@ from scipy.interpolate import CubicSpline
 from scipy.spatial.transform import Rotation
 
 from touchpath.method.contact import Contact
-from touchpath.method.cost_kernel import (
-    AXIS_UNDEFINED_BELOW_RAD,
-    WRENCH_EPS,
-    CostFunction,
-    build_cost,
-)
 from touchpath.method.params import MethodParams
 
 Array = NDArray[np.float64]
@@ -42,9 +37,7 @@ __all__ = [
     "G3",
     "G4",
     "WRENCH_EPS",
-    "CostFunction",
     "G1_at_poses",
-    "build_cost",
     "bump",
     "control_point_distances",
     "g1",
@@ -62,6 +55,12 @@ __all__ = [
     "weight_matrix",
     "z_o",
 ]
+
+
+#: Below this force (N) or moment (N·m) a contact gives no position (orientation) term.
+WRENCH_EPS = 1e-9
+#: Below this relative angle psi (rad) the rotation axis is undefined; theta is taken as pi.
+AXIS_UNDEFINED_BELOW_RAD = 1e-6
 
 
 # --- G1: contact cost ------------------------------------------------------------------

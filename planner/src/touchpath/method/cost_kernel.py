@@ -25,6 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from touchpath.method.contact import Contact
+from touchpath.method.cost import AXIS_UNDEFINED_BELOW_RAD, WRENCH_EPS  # the spec's floors
 from touchpath.method.errors import PlannerError
 from touchpath.method.params import MethodParams
 from touchpath.method.spline import basis
@@ -40,10 +41,6 @@ __all__ = [
     "rotvec_to_quat",
 ]
 
-#: Below this force (N) or moment (N·m) a contact gives no position (orientation) term.
-WRENCH_EPS = 1e-9
-#: Below this relative angle psi (rad) the rotation axis is undefined; theta is taken as pi.
-AXIS_UNDEFINED_BELOW_RAD = 1e-6
 # t^2 is clipped before 1/(1 - t^2) so |t| >= 1 (outside the bump) gives a finite exponent
 # below -999; with the exponent floored at _EXP_FLOOR that is exp(-700) = 1e-304 where the
 # bump is 0. The floor matters for speed: exp() takes a slow path for results that

@@ -33,7 +33,7 @@ __all__ = [
     "sincos_",
 ]
 
-jit_target.configure()  # before anything here is compiled or loaded from the cache
+jit_target.require_configured()  # configure() ran: the CPU features are chosen
 jit_cache.install()  # one cache stamp for all the objective's files (see jit_cache)
 
 

@@ -16,7 +16,7 @@ Array = NDArray[np.float64]
 
 __all__ = ["nelder_mead"]
 
-jit_target.configure()  # before anything here is compiled or loaded from the cache
+jit_target.require_configured()  # configure() ran: the CPU features are chosen
 jit_cache.install()  # one cache stamp for all the objective's files (see jit_cache)
 
 

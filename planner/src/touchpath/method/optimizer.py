@@ -11,16 +11,18 @@ MATLAB's default (5 % of each non-zero component, 0.00025 for zeros) is kept as
 barely moves a zero orientation.
 
 :class:`LeanNelderMead` is the same algorithm (SciPy's non-adaptive coefficients, same
-ordering, same stopping tests, same budget) without SciPy's per-iteration bookkeeping, for the
-benchmark; both satisfy the :class:`Optimizer` protocol, as does the default,
-:class:`touchpath.method.optimizer_jit.JitNelderMead` (the same algorithm compiled with the compiled
-objective of :mod:`touchpath.method.cost_jit`).
+ordering, same stopping tests, same budget) without SciPy's per-iteration bookkeeping; it runs
+the baseline, whose objective calls a Python IK. Both satisfy the :class:`Optimizer` protocol,
+as does the default, :class:`touchpath.method.optimizer_jit.JitNelderMead` (the same algorithm
+compiled with the compiled objective of :mod:`touchpath.method.cost_jit`). Each declares the
+objective it runs as its ``backend`` (:data:`Backend`), which
+:func:`touchpath.method.correction.correct` builds for it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import NamedTuple, Protocol
+from typing import Literal, NamedTuple, Protocol
 
 import numpy as np
 import scipy.optimize
@@ -32,6 +34,8 @@ from touchpath.method.params import MethodParams
 Array = NDArray[np.float64]
 
 __all__ = [
+    "BACKENDS",
+    "Backend",
     "LeanNelderMead",
     "OptimResult",
     "Optimizer",
@@ -53,8 +57,20 @@ class OptimResult(NamedTuple):
     converged: bool
 
 
+Backend = Literal["compiled", "numpy"]
+"""The objective an optimiser runs: "compiled", :class:`touchpath.method.cost_jit.JitCost` (numba,
+the proposed method only); "numpy", a Python callable such as the NumPy kernel
+:class:`touchpath.method.cost_kernel.CostFunction` (both methods; the baseline's only)."""
+
+BACKENDS: tuple[Backend, ...] = ("compiled", "numpy")
+
+
 class Optimizer(Protocol):
-    """Minimises ``fun`` from an initial simplex (n+1, n) within ``maxfev`` evaluations."""
+    """Minimises ``fun`` from an initial simplex (n+1, n) within ``maxfev`` evaluations;
+    ``backend`` names the objective ``fun`` must be (:data:`Backend`)."""
+
+    @property
+    def backend(self) -> Backend: ...
 
     def minimize(
         self,
@@ -95,6 +111,8 @@ def initial_simplex(z0: Array, params: MethodParams) -> Array:
 class ScipyNelderMead:
     """``scipy.optimize.minimize(method="Nelder-Mead")`` with an explicit initial simplex."""
 
+    backend: Backend = "numpy"
+
     def minimize(
         self,
         fun: Callable[[Array], float],
@@ -134,6 +152,8 @@ class LeanNelderMead:
     and never more than ``maxfev`` evaluations. Only SciPy's per-call wrapping, result
     objects and callback checks are left out, so on the same input it returns the same point.
     """
+
+    backend: Backend = "numpy"
 
     def minimize(
         self,
@@ -217,11 +237,19 @@ class LeanNelderMead:
         return OptimResult(sim[0].copy(), float(np.min(fsim)), calls[0], nit, converged)
 
 
-def make_optimizer(params: MethodParams) -> Optimizer:
-    """The optimiser ``params.optimizer`` names: "jit" (the default,
-    :class:`touchpath.method.optimizer_jit.JitNelderMead`), "scipy" or "lean"."""
-    if params.optimizer == "jit":
+def make_optimizer(params: MethodParams, method: str = "proposed") -> Optimizer:
+    """The optimiser ``params.optimizer`` names for ``method``: "jit" (the default,
+    :class:`touchpath.method.optimizer_jit.JitNelderMead`), "scipy" or "lean".
+
+    The baseline's objective calls a Python IK and has no compiled form, so for
+    ``method="baseline"`` "jit" names :class:`LeanNelderMead`, the same steps in Python (a
+    choice made here, by name; the compiled optimiser refuses a Python objective).
+    """
+    if params.optimizer == "jit" and method != "baseline":
+        from touchpath.method import jit_target
+
+        jit_target.configure()  # before the compiled modules are imported
         from touchpath.method.optimizer_jit import JitNelderMead  # imports this module
 
         return JitNelderMead()
-    return LeanNelderMead() if params.optimizer == "lean" else ScipyNelderMead()
+    return ScipyNelderMead() if params.optimizer == "scipy" else LeanNelderMead()

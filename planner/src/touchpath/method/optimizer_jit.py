@@ -29,8 +29,10 @@ keep running an objective since edited: :mod:`touchpath.method.jit_cache` stamps
 all the objective's files with one hash of them all.
 
 An objective that is not a :class:`touchpath.method.cost_jit.JitCost` (the baseline's, which calls a
-Python IK) goes through :class:`touchpath.method.optimizer.LeanNelderMead`, the same algorithm on a
-Python callable.
+Python IK) is refused: :func:`touchpath.method.optimizer.make_optimizer` gives the baseline
+:class:`touchpath.method.optimizer.LeanNelderMead`, the same algorithm on a Python callable.
+
+Importing this module needs :func:`touchpath.method.jit_target.configure` to have run.
 """
 
 from __future__ import annotations
@@ -43,7 +45,8 @@ from numpy.typing import NDArray
 
 from touchpath.method import nelder_mead_jit, objective_jit
 from touchpath.method.cost_jit import JitCost
-from touchpath.method.optimizer import LeanNelderMead, OptimResult
+from touchpath.method.errors import PlannerError
+from touchpath.method.optimizer import Backend, OptimResult
 
 Array = NDArray[np.float64]
 
@@ -52,8 +55,10 @@ __all__ = ["JitNelderMead", "jit_compile_stats"]
 
 class JitNelderMead:
     """SciPy's Nelder-Mead compiled with the compiled objective (module docstring);
-    an :class:`touchpath.method.optimizer.Optimizer`. A ``fun`` that is not a
-    :class:`touchpath.method.cost_jit.JitCost` is minimised by :class:`LeanNelderMead` instead."""
+    an :class:`touchpath.method.optimizer.Optimizer` of the "compiled" backend: ``fun`` must be
+    a :class:`touchpath.method.cost_jit.JitCost` (anything else raises PlannerError)."""
+
+    backend: Backend = "compiled"
 
     def minimize(
         self,
@@ -66,7 +71,10 @@ class JitNelderMead:
     ) -> OptimResult:
         """Minimise ``fun`` from ``simplex`` (n+1, n) within ``maxfev`` evaluations."""
         if not isinstance(fun, JitCost):
-            return LeanNelderMead().minimize(fun, simplex, maxfev=maxfev, fatol=fatol, xatol=xatol)
+            raise PlannerError(
+                f"JitNelderMead runs the compiled objective (JitCost), got {type(fun).__name__}; "
+                "a Python objective needs a 'numpy' optimiser (LeanNelderMead, ScipyNelderMead)"
+            )
         sim = np.ascontiguousarray(simplex, dtype=float)
         if sim.shape != (fun.n_free + 1, fun.n_free):
             raise ValueError(f"simplex must be ({fun.n_free + 1}, {fun.n_free}), got {sim.shape}")

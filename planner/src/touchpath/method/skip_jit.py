@@ -57,7 +57,7 @@ _REG_DR = 0.005
 _COST_CALL, _COST_INSIDE, _COST_SCAN, _COST_REGION, _COST_BOUND = 0.9, 0.7, 0.03, 2.0, 0.35
 _COST_POSITION = 0.25
 
-jit_target.configure()  # before anything here is compiled or loaded from the cache
+jit_target.require_configured()  # configure() ran: the CPU features are chosen
 jit_cache.install()  # one cache stamp for all the objective's files (see jit_cache)
 
 # --- skipping pairs that cannot raise the max (9) ----------------------------------------

@@ -23,7 +23,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from touchpath.geometry.workspace import Workspace
-from touchpath.method.optimizer import LeanNelderMead, Optimizer, OptimResult, ScipyNelderMead
+from touchpath.method.optimizer import (
+    Backend,
+    LeanNelderMead,
+    Optimizer,
+    OptimResult,
+    ScipyNelderMead,
+)
 from touchpath.method.spline import basis
 
 Array = NDArray[np.float64]

@@ -220,7 +220,7 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
         follower.wait_for_executor()
         ik = _baseline_ik(ctx, task) if request.method == "baseline" else None
         checker = _checker(ctx, task, follower)
-        guard = _workspace_guard(ctx, params)
+        guard = _workspace_guard(ctx, params, request.method)
         result = run_correction_loop(
             np.asarray(task.control_points, dtype=float),
             params,
@@ -278,7 +278,7 @@ def _error_summary(ctx: JobContext, request: JobRequest, error: str) -> dict[str
     return summary
 
 
-def _workspace_guard(ctx: JobContext, params: MethodParams) -> WorkspaceGuard | None:
+def _workspace_guard(ctx: JobContext, params: MethodParams, method: str) -> WorkspaceGuard | None:
     """Keep corrected paths inside the executor's published workspace
     (touchpath.method.workspace)."""
     info = ctx.link.info(timeout_s=5.0)
@@ -287,7 +287,7 @@ def _workspace_guard(ctx: JobContext, params: MethodParams) -> WorkspaceGuard | 
     w = info.workspace
     center = (float(w.center[0]), float(w.center[1]), float(w.center[2]))
     ws = Workspace(center, w.radius_m, w.z_min_m, margin_m=PLANNING_MARGIN_M)
-    return WorkspaceGuard(ws, inner=make_optimizer(params))
+    return WorkspaceGuard(ws, inner=make_optimizer(params, method))  # the baseline's: Python
 
 
 def _checker(ctx: JobContext, task: TaskSpec, follower: RemoteFollower) -> Checker | None:
