@@ -23,7 +23,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from touchpath.geometry.workspace import Workspace
-from touchpath.method.optimizer import LeanNelderMead, Optimizer, OptimResult, ScipyNelderMead
+from touchpath.method.optimizer import (
+    Backend,
+    LeanNelderMead,
+    Optimizer,
+    OptimResult,
+    ScipyNelderMead,
+)
 from touchpath.method.spline import basis
 
 Array = NDArray[np.float64]
@@ -78,12 +84,10 @@ class WorkspaceGuard:
         """How many optimisations needed the penalty (for logs and tests)."""
 
     @property
-    def compiled_objective(self) -> bool:
-        """Whether the inner optimiser runs the compiled objective (touchpath.method.correction
-        asks)."""
-        from touchpath.method.optimizer_jit import JitNelderMead
-
-        return isinstance(self.inner, JitNelderMead)
+    def backend(self) -> Backend:
+        """The objective the inner optimiser runs (touchpath.method.optimizer.Backend; the
+        default inner, SciPy's, runs the NumPy one): correct() builds that one."""
+        return self.inner.backend if self.inner is not None else ScipyNelderMead.backend
 
     def minimize(
         self,
