@@ -350,18 +350,20 @@ def templates(cell: str = keys.DEFAULT_CELL) -> dict[str, str]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m touchpath.protocol.secure DIR [CELL]``: write the container configs into DIR (the
-    router's rules for CELL, default cell1: docker-compose.yml's default ${CELL})."""
-    import sys
+    """``python -m touchpath.protocol.secure DIR [CELL]``: write the container configs into
+    DIR (the router's rules for CELL, default cell1: docker-compose.yml's default ${CELL})."""
+    import argparse
 
-    args = list(sys.argv[1:] if argv is None else argv)
-    if len(args) not in (1, 2):
-        print("usage: python -m touchpath.protocol.secure OUT_DIR [CELL]", file=sys.stderr)
-        return 2
-    out = Path(args[0])
-    out.mkdir(parents=True, exist_ok=True)
-    for name, text in templates(*args[1:]).items():
-        (out / name).write_text(text)
+    parser = argparse.ArgumentParser(
+        prog="python -m touchpath.protocol.secure",
+        description="Write the Zenoh configs of deploy/zenoh/secure/ (router rules for CELL).",
+    )
+    parser.add_argument("out_dir", type=Path, help="folder to write router.json5, <role>.json5")
+    parser.add_argument("cell", nargs="?", default=keys.DEFAULT_CELL, help="cell name")
+    args = parser.parse_args(argv)
+    args.out_dir.mkdir(parents=True, exist_ok=True)
+    for name, text in templates(args.cell).items():
+        (args.out_dir / name).write_text(text)
     return 0
 
 
