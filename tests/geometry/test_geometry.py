@@ -59,3 +59,29 @@ def test_one_workspace_type_for_the_simulator_and_the_method() -> None:
     # (0.5, 0, 0.5) is 0.707 m out, past the 0.5 m reach left; 0.5 m up, on the raised floor.
     np.testing.assert_allclose(shrunk.outside_m(p[:1]), [np.hypot(0.5, 0.5) - 0.5])
     assert shrunk.first_outside(p[:1]) == 0
+
+
+def test_one_box_for_the_bridge_mock_and_the_kinematic_executor() -> None:
+    """Box.push_out (one point) and Box.penetration (vectorised) agree: the nearest face."""
+    from touchpath.bench.kinematic_executor import Box as BenchBox
+    from touchpath.bridge.mock import Box as MockBox
+    from touchpath.geometry import Box
+
+    assert MockBox is Box is BenchBox
+    box = Box((0.0, 0.0, 0.0), (1.0, 1.0, 1.0))
+    pts = np.array([[0.1, 0.5, 0.5], [0.5, 0.5, 0.95], [1.5, 0.5, 0.5], [0.0, 0.5, 0.5]])
+    inside, push = box.penetration(pts)
+    assert inside.tolist() == [True, True, False, False]
+    for p, ins, q in zip(pts, inside, push, strict=True):
+        out = box.push_out(p)
+        assert (out is not None) == ins
+        if out is not None:
+            np.testing.assert_allclose(out, q)
+
+
+def test_segment_speeds() -> None:
+    """Position part only, per segment, over the segment's time."""
+    from touchpath.geometry import segment_speeds
+
+    poses = np.array([[0, 0, 0, 9, 9, 9], [0.3, 0.4, 0, 0, 0, 0], [0.3, 0.4, 1.0, 0, 0, 0]])
+    np.testing.assert_allclose(segment_speeds(poses, [0.0, 1.0, 3.0]), [0.5, 0.5])

@@ -7,6 +7,7 @@ would (touchpath.method.spline.sample_for_execution); the first sample at which 
 an obstacle is the contact. Each penetrating point pushes back along the normal of the
 nearest face of its box, proportionally to its depth, so the force points out of the
 obstacle; the moment is sum (point - tcp) x force, about the TCP, as the conventions say.
+The boxes are ``touchpath.geometry.box.Box`` (``Box.penetration``), the bridge mock's type.
 """
 
 from __future__ import annotations
@@ -18,19 +19,12 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from touchpath.geometry.box import Box
 from touchpath.method.contact import Contact
 from touchpath.method.loop import FollowOutcome
 from touchpath.method.spline import sample_for_execution
 
 Array = NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class Box:
-    """Axis-aligned box [lo, hi] in base, m."""
-
-    lo: tuple[float, float, float]
-    hi: tuple[float, float, float]
 
 
 def box_points(size: Sequence[float], spacing: float = 0.01) -> Array:
@@ -61,16 +55,6 @@ class KinematicExecutor:
         R = Rotation.from_rotvec(poses[:, 3:]).as_matrix() @ R_ref  # (M, 3, 3)
         return poses[:, None, :3] + np.einsum("mij,pj->mpi", R, self.held_points)
 
-    def _penetration(self, pts: Array, box: Box) -> tuple[Array, Array]:
-        """Inside mask (..., ) and the push (..., 3) of each point out of ``box``."""
-        lo, hi = np.asarray(box.lo), np.asarray(box.hi)
-        depth = np.concatenate([pts - lo, hi - pts], axis=-1)  # (..., 6): -x,-y,-z,+x,+y,+z
-        inside = np.all(depth > 0, axis=-1)
-        face = np.argmin(depth, axis=-1)
-        normals = np.vstack([-np.eye(3), np.eye(3)])  # outward normal of each face
-        push = normals[face] * np.min(depth, axis=-1)[..., None]
-        return inside, push
-
     def follow(self, X: Array, attempt: int) -> FollowOutcome:
         """Follow the spline through X (N, 6); stop at the first sample in contact."""
         self.followed.append(np.array(X))
@@ -78,7 +62,7 @@ class KinematicExecutor:
         pts = self._world_points(poses)  # (M, P, 3)
         hit = np.zeros(poses.shape[0], dtype=bool)
         for box in self.obstacles:
-            inside, _ = self._penetration(pts, box)
+            inside, _ = box.penetration(pts)
             hit |= inside.any(axis=1)
         seg = np.linalg.norm(np.diff(poses[:, :3], axis=0), axis=1)
         if not hit.any():
@@ -88,7 +72,7 @@ class KinematicExecutor:
         force = np.zeros(3)
         moment = np.zeros(3)
         for box in self.obstacles:
-            inside, push = self._penetration(pts[m], box)
+            inside, push = box.penetration(pts[m])
             f = self.stiffness_n_m * push[inside]  # (k, 3)
             force += f.sum(axis=0)
             moment += np.cross(pts[m][inside] - tcp, f).sum(axis=0)

@@ -13,6 +13,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from touchpath.geometry.path import segment_speeds as geometry_segment_speeds
 from touchpath.protocol.messages import CheckReply, Trajectory
 
 SPEED_TOLERANCE = 1e-6
@@ -29,10 +30,9 @@ class Failure(NamedTuple):
 
 
 def segment_speeds(traj: Trajectory) -> np.ndarray:
-    """(M-1,) TCP speed of each segment between consecutive samples, m/s."""
-    p = np.asarray(traj.poses)[:, :3]  # (M, 3)
-    t = np.asarray(traj.times)  # (M,)
-    return np.asarray(np.linalg.norm(np.diff(p, axis=0), axis=1) / np.diff(t))
+    """(M-1,) TCP speed of each segment between consecutive samples, m/s
+    (``touchpath.geometry.path.segment_speeds`` of its poses and times)."""
+    return geometry_segment_speeds(traj.poses, traj.times)
 
 
 def check_speed(traj: Trajectory, robot_limit_m_s: float) -> Failure | None:

@@ -29,7 +29,7 @@ from typing import Any
 
 import numpy as np
 
-from touchpath.bridge.checks import SPEED_TOLERANCE, Failure
+from touchpath.bridge.checks import SPEED_TOLERANCE, Failure, segment_speeds
 from touchpath.protocol.messages import Trajectory
 
 __all__ = ["DEFAULT_ENVELOPE", "Envelope", "EnvelopeError", "add_envelope_arguments"]
@@ -89,8 +89,7 @@ class Envelope:
                 f"outside the executor's envelope: lasts {duration:.6g} s, longer than the "
                 f"{self.max_duration_s:g} s allowed",
             )
-        p = np.asarray(traj.poses, dtype=float)[:, :3]
-        speeds = np.linalg.norm(np.diff(p, axis=0), axis=1) / np.diff(np.asarray(traj.times))
+        speeds = segment_speeds(traj)
         worst = int(np.argmax(speeds))
         if speeds[worst] > self.max_tcp_speed_m_s * (1 + SPEED_TOLERANCE):
             return Failure(

@@ -12,12 +12,12 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 
 import numpy as np
 
 from touchpath.bridge.checks import check_reply, first_failure
 from touchpath.bridge.executor import Executor
+from touchpath.geometry.box import Box
 from touchpath.protocol.messages import (
     CheckReply,
     Command,
@@ -34,26 +34,6 @@ from touchpath.protocol.rotations import absolute_rotation
 
 SUBSTEP_M = 0.001
 """Longest TCP step between contact checks, m, so contact is found within 1 mm of the surface."""
-
-
-@dataclass(frozen=True)
-class Box:
-    """An axis-aligned obstacle box, corners ``lower`` and ``upper`` in base (m)."""
-
-    lower: tuple[float, float, float]
-    upper: tuple[float, float, float]
-
-    def push_out(self, p: np.ndarray) -> np.ndarray | None:
-        """Penetration vector (m) that moves point ``p`` out through the nearest face, or None
-        when ``p`` is outside."""
-        lo, hi = np.asarray(self.lower), np.asarray(self.upper)
-        if np.any(p <= lo) or np.any(p >= hi):
-            return None
-        depths = np.concatenate([p - lo, hi - p])  # (6,) distance to -x,-y,-z,+x,+y,+z faces
-        face = int(np.argmin(depths))
-        out = np.zeros(3)
-        out[face % 3] = -depths[face] if face < 3 else depths[face]
-        return out
 
 
 def wrench_from_boxes(

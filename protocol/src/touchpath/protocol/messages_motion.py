@@ -139,11 +139,14 @@ class Result(Message):
         reason: str = "",
         contact: ContactReport | None = None,
         distance_m: float = 0.0,
+        sender: str = "",
     ) -> Result:
         """The result that ends ``traj``: its trajectory id, run id and attempt, with the
-        outcome and the rest validated as any Result is (raises ValidationError)."""
+        outcome and the rest validated as any Result is (raises ValidationError). ``sender``
+        names the executor (a node stamps its own name over it when it publishes)."""
         return cls.model_validate(
             {
+                "sender": sender,
                 "trajectory_id": traj.trajectory_id,
                 "run_id": traj.run_id,
                 "attempt": traj.attempt,

@@ -357,17 +357,12 @@ class MujocoExecutor(Executor):
         """The Result of a followed trajectory: reached, stopped (a fault), or a contact,
         reported once the arm is back at the start."""
         tid = traj.trajectory_id
-        base: dict[str, Any] = {
-            "sender": "mujoco",
-            "trajectory_id": tid,
-            "run_id": traj.run_id,
-            "attempt": traj.attempt,
-            "distance_m": out.distance_m,
-        }
+        base: dict[str, Any] = {"sender": "mujoco", "distance_m": out.distance_m}
         if out.status == "reached":
             self._snap("idle", None, 0.0, out.wrench)
-            return Result(
-                outcome="reached",
+            return Result.ending(
+                traj,
+                "reached",
                 final_joint_positions=self.sim.joints().tolist(),
                 homing="none",
                 **base,
@@ -376,8 +371,9 @@ class MujocoExecutor(Executor):
         t_path = float(np.interp(out.time_s, plan.t, plan.t_path))
         if out.status == "stopped":
             self._snap("stopped", tid, t_path / times[-1], out.wrench)
-            return Result(
-                outcome="fault",
+            return Result.ending(
+                traj,
+                "fault",
                 reason=f"stopped on request at t = {t_path:.3f} s (stop or heartbeat lost)",
                 final_joint_positions=self.sim.joints().tolist(),
                 homing="none",
@@ -390,8 +386,9 @@ class MujocoExecutor(Executor):
         )
         self.last_timing["homing_s"] = time.perf_counter() - t_end
         self._snap("idle", None, 0.0, np.zeros(6))
-        return Result(
-            outcome="contact",
+        return Result.ending(
+            traj,
+            "contact",
             contact=contact,
             final_joint_positions=self.sim.joints().tolist(),
             homing=homing,

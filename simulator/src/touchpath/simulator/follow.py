@@ -21,6 +21,7 @@ import mujoco
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from touchpath.geometry.path import segment_speeds
 from touchpath.simulator.arm import DOF, JOINT_VEL_LIMITS
 from touchpath.simulator.ik import STOPPED, IKSolver
 from touchpath.simulator.pose import absolute_rotations
@@ -79,9 +80,14 @@ def check_tcp_speed(
     """Reason string naming the first segment whose TCP speed exceeds ``max_speed`` (m/s)
     or whose rotation rate exceeds ``max_angular_speed`` (rad/s), else ``""``.
     ``poses`` (M, 6), ``times`` (M,).
+
+    Not the bridge kit's ``touchpath.bridge.checks.check_speed``, on purpose: that one names the
+    worst segment, with a 1e-6 slack and no rotation rate; this one the first, with the 2 %
+    slack of :data:`SPEED_TOLERANCE`, and the rotation rate too. Both measure the speed with
+    ``touchpath.geometry.path.segment_speeds``.
     """
     dt = np.diff(times)  # (M-1,)
-    lin = np.linalg.norm(np.diff(poses[:, :3], axis=0), axis=1) / dt
+    lin = segment_speeds(poses, times)
     over = np.flatnonzero(lin > max_speed * SPEED_TOLERANCE)
     k = int(over[0]) if len(over) else 0
     if len(over):

@@ -15,31 +15,25 @@ from touchpath.simulator.pose import relative_rotvec
 
 def rejected(traj: Trajectory, reason: str, q: np.ndarray) -> Result:
     """``traj`` rejected before motion for ``reason``; the arm is at joints ``q``."""
-    return Result(
-        sender="mujoco",
-        trajectory_id=traj.trajectory_id,
-        run_id=traj.run_id,
-        attempt=traj.attempt,
-        outcome="rejected",
+    return Result.ending(
+        traj,
+        "rejected",
         reason=reason,
-        distance_m=0.0,
         final_joint_positions=q.tolist(),
         homing="none",
+        sender="mujoco",
     )
 
 
 def stopped_in_planning(traj: Trajectory, q: np.ndarray) -> Result:
     """``traj`` stopped on request while it was being checked (nothing moved): a fault."""
-    return Result(
-        sender="mujoco",
-        trajectory_id=traj.trajectory_id,
-        run_id=traj.run_id,
-        attempt=traj.attempt,
-        outcome="fault",
+    return Result.ending(
+        traj,
+        "fault",
         reason="stopped on request during planning (nothing moved)",
-        distance_m=0.0,
         final_joint_positions=q.tolist(),
         homing="none",
+        sender="mujoco",
     )
 
 
