@@ -47,7 +47,7 @@ def test_one_workspace_type_for_the_simulator_and_the_method() -> None:
     from touchpath.geometry import Workspace
     from touchpath.simulator import workspace as sim_workspace
 
-    # touchpath.method.workspace re-imports it too (tests/planner/test_workspace.py checks).
+    # touchpath.method.workspace re-imports it too (tests/method/test_workspace.py checks).
     assert sim_workspace.Workspace is Workspace
     ws = Workspace((0.0, 0.0, 0.0), 1.0, 0.0)
     p = np.array([[0.5, 0.0, 0.5], [0.0, 0.0, -0.1], [0.0, 1.2, 0.1]])
