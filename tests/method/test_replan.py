@@ -3,126 +3,29 @@ refuse (its dry run, or a rejection before motion) are optimised again, never fo
 
 from __future__ import annotations
 
-import json
-from typing import Any
-
 import numpy as np
-import pytest
 from numpy.typing import NDArray
 
-from touchpath.bench.kinematic_executor import KinematicExecutor
-from touchpath.bench.kinematic_scenes import slot_scene, wall_scene
-from touchpath.method.contact import Contact
+from tests.support.replan import (
+    PE,
+    CheckingFollower,
+    RefuseAllChecks,
+    RejectingFollower,
+    _ball_on_first_correction,
+    _first_contact,
+)
+from touchpath.bench.kinematic_scenes import wall_scene
 from touchpath.method.correction import correct
 from touchpath.method.explore import explored_contacts
 from touchpath.method.guards import AvoidSet
 from touchpath.method.loop import (
     MAX_REPLANS,
-    FollowOutcome,
-    Infeasible,
     LoopEvent,
     LoopState,
     run_correction_loop,
 )
-from touchpath.method.params import preset
-from touchpath.method.spline import sample_for_execution
 
 Array = NDArray[np.float64]
-PE = preset("part_extraction")
-NEW_KEYS = ("avoid", "axis_modes", "replans", "reason", "X_moved")
-
-
-class _StopError(Exception):
-    """Raised from on_event to interrupt a loop."""
-
-
-def _samples(ex: KinematicExecutor, X: Array) -> Array:
-    """The poses the executor would follow along X (as the kinematic executor samples)."""
-    poses, _ = sample_for_execution(X, ex.step_m, ex.speed_m_s)
-    return poses
-
-
-def _first_contact(ex: KinematicExecutor, X0: Array) -> Contact:
-    c = ex.follow(X0, 1).contact
-    assert c is not None
-    ex.followed.clear()
-    return c
-
-
-def _ball_on_first_correction(radius: float = 0.03) -> tuple[Array, float]:
-    """A forbidden ball (centre, radius m) around the top of the wall scene's first
-    (unguarded) correction, which lifts the path over the wall."""
-    X0, ex = wall_scene()
-    rep = correct(X0, X0, [_first_contact(ex, X0)], PE)
-    poses = _samples(ex, rep.X)
-    return poses[int(np.argmax(poses[:, 2])), :3].copy(), radius
-
-
-class CheckingFollower:
-    """The kinematic executor with a dry run that refuses any path whose samples enter a
-    forbidden ball (as a singular region in joint space would); records every call."""
-
-    def __init__(self, ex: KinematicExecutor, centre: Array, radius: float) -> None:
-        self.ex, self.centre, self.radius = ex, centre, radius
-        self.followed: list[Array] = []
-        self.checked: list[Array] = []
-
-    def refusal(self, X: Array) -> Infeasible | None:
-        """What the dry run says of X: the first sample inside the ball, or None."""
-        poses = _samples(self.ex, X)
-        inside = np.linalg.norm(poses[:, :3] - self.centre, axis=1) < self.radius
-        if not inside.any():
-            return None
-        k = int(np.argmax(inside))
-        return Infeasible(poses[k].copy(), k, "singularity", f"wrist singular at sample {k}")
-
-    def check(self, X: Array, attempt: int) -> Infeasible | None:
-        self.checked.append(np.array(X))
-        return self.refusal(X)
-
-    def follow(self, X: Array, attempt: int) -> FollowOutcome:
-        self.followed.append(np.array(X))
-        return self.ex.follow(X, attempt)
-
-
-class RefuseAllChecks:
-    """A dry run that refuses every path it is asked about (at its middle sample)."""
-
-    def __init__(self, ex: KinematicExecutor, kind: str = "joint_limit") -> None:
-        self.ex, self.kind = ex, kind
-        self.followed: list[Array] = []
-        self.checked: list[Array] = []
-
-    def check(self, X: Array, attempt: int) -> Infeasible | None:
-        self.checked.append(np.array(X))
-        poses = _samples(self.ex, X)
-        k = len(poses) // 2
-        return Infeasible(poses[k].copy(), k, self.kind, "joint 5 at its limit")
-
-    def follow(self, X: Array, attempt: int) -> FollowOutcome:
-        self.followed.append(np.array(X))
-        return self.ex.follow(X, attempt)
-
-
-class RejectingFollower:
-    """A follower without a dry run whose executor rejects some attempts before moving
-    (``refused``), and otherwise moves; stops the test after ``limit`` follows."""
-
-    def __init__(self, ex: KinematicExecutor, reject: Any, limit: int = 40) -> None:
-        self.ex, self.reject, self.limit = ex, reject, limit
-        self.calls: list[tuple[int, Array, Infeasible | None]] = []
-
-    def follow(self, X: Array, attempt: int) -> FollowOutcome:
-        if len(self.calls) >= self.limit:
-            raise RuntimeError(f"{self.limit} follows: the loop does not stop re-planning")
-        if self.reject(attempt):
-            poses = _samples(self.ex, X)
-            k = len(poses) // 2
-            bad = Infeasible(poses[k].copy(), k, "ik", "unreachable at the middle")
-            self.calls.append((attempt, np.array(X), bad))
-            return FollowOutcome(False, None, 0.0, bad)
-        self.calls.append((attempt, np.array(X), None))
-        return self.ex.follow(X, attempt)
 
 
 def test_the_forbidden_ball_blocks_the_first_correction_but_not_the_taught_path() -> None:
@@ -287,167 +190,3 @@ def test_a_rejection_replan_is_announced_as_replanned() -> None:
     events: list[LoopEvent] = []
     run_correction_loop(X0, PE, RejectingFollower(ex, lambda a: a == 2), on_event=events.append)
     assert [e.kind for e in events].count("replanned") == 1
-
-
-def _replanned_run() -> LoopState:
-    centre, radius = _ball_on_first_correction()
-    X0, ex = wall_scene()
-    return run_correction_loop(X0, PE, CheckingFollower(ex, centre, radius)).state
-
-
-def test_state_round_trips_the_replanning_fields_through_json() -> None:
-    """avoid, axis_modes, replans, reason and X_moved survive to_json/from_json exactly."""
-    st = _replanned_run()
-    st.axis_modes = [3]
-    st.reason = "a reason"
-    assert st.replans >= 1 and st.avoid.rows and st.X_moved is not None
-    back = LoopState.from_json(json.loads(json.dumps(st.to_json())))
-    assert back.to_dict() == st.to_dict()
-    np.testing.assert_array_equal(back.avoid.array(), st.avoid.array())
-    assert back.X_moved is not None
-    np.testing.assert_array_equal(back.X_moved, st.X_moved)
-    assert (back.axis_modes, back.replans, back.reason) == ([3], st.replans, "a reason")
-    assert [r.replans for r in back.history] == [r.replans for r in st.history]
-    assert [r.rejected for r in back.history] == [r.rejected for r in st.history]
-
-
-def _old_format(state: LoopState) -> dict[str, Any]:
-    """The state as the code before re-planning stored it: no new keys, records without
-    ``rejected`` and ``replans``."""
-    d = json.loads(state.to_json())
-    for key in NEW_KEYS:
-        d.pop(key)
-    for r in d["history"]:
-        r.pop("rejected")
-        r.pop("replans")
-    return d
-
-
-def test_a_state_stored_before_replanning_existed_still_loads() -> None:
-    """A stored state without the new keys loads with nothing avoided, mode 0 per contact, no
-    re-plans, no reason and no moved path, and keeps everything it had."""
-    st = _replanned_run()
-    old = _old_format(st)
-    back = LoopState.from_dict(old)
-    assert back.avoid.rows == [] and back.replans == 0
-    assert back.axis_modes == [0] * len(st.contacts)  # padded: one mode per contact
-    assert back.reason == "" and back.X_moved is None
-    np.testing.assert_array_equal(back.X, st.X)
-    assert back.contacts == st.contacts and back.status == st.status
-    assert [r.nfev for r in back.history] == [r.nfev for r in st.history]
-    assert all(not r.rejected and r.replans == 0 for r in back.history)
-
-
-def test_a_state_stored_before_replanning_existed_resumes_with_a_dry_run() -> None:
-    """An old-format state (slot scene, a contact awaiting its correction) resumed with a
-    follower whose dry run refuses the first correction (which turns the bar) re-plans and
-    carries on instead of crashing."""
-    X0, ex = slot_scene()
-    saved: list[LoopState] = []
-
-    def stop_at_first_contact(event: LoopEvent) -> None:
-        if event.kind == "followed" and event.state.phase == "correct":
-            saved.append(LoopState.from_json(event.state.to_json()))
-            raise _StopError
-
-    with pytest.raises(_StopError):
-        run_correction_loop(X0, PE, ex, on_event=stop_at_first_contact)
-    old = LoopState.from_dict(_old_format(saved[0]))
-
-    class RefuseFirstCheck:
-        def __init__(self) -> None:
-            self.n = 0
-
-        def check(self, X: Array, attempt: int) -> Infeasible | None:
-            self.n += 1
-            if self.n > 1:
-                return None
-            poses = _samples(ex, X)
-            k = len(poses) // 2
-            return Infeasible(poses[k].copy(), k, "singularity", "near a singularity")
-
-        def follow(self, X: Array, attempt: int) -> FollowOutcome:
-            return ex.follow(X, attempt)
-
-    res = run_correction_loop(X0, PE, RefuseFirstCheck(), state=old, max_attempts=3)
-    assert res.state.replans == 1
-
-
-@pytest.mark.parametrize("stop_after", ["replanned", "corrected"])
-def test_a_loop_resumed_after_a_replan_ends_where_an_uninterrupted_one_does(
-    stop_after: str,
-) -> None:
-    """Interrupted right after its first "replanned" (or "corrected") event, saved as JSON
-    and resumed, the re-planning loop ends with exactly the X, contacts, avoided poses and
-    re-plan counts of an uninterrupted run."""
-    centre, radius = _ball_on_first_correction()
-    X0, ex = wall_scene()
-    full = run_correction_loop(X0, PE, CheckingFollower(ex, centre, radius))
-    assert full.state.replans >= 1
-
-    saved: list[str] = []
-
-    def interrupt(event: LoopEvent) -> None:
-        if event.kind == stop_after:
-            saved.append(event.state.to_json())
-            raise _StopError
-
-    X0, ex = wall_scene()
-    with pytest.raises(_StopError):
-        run_correction_loop(X0, PE, CheckingFollower(ex, centre, radius), on_event=interrupt)
-    state = LoopState.from_json(saved[0])
-    X0, ex = wall_scene()
-    resumed_follower = CheckingFollower(ex, centre, radius)
-    resumed = run_correction_loop(X0, PE, resumed_follower, state=state)
-    assert resumed.reached == full.reached
-    np.testing.assert_array_equal(resumed.state.X, full.state.X)
-    assert resumed.state.contacts == full.state.contacts
-    np.testing.assert_array_equal(resumed.state.avoid.array(), full.state.avoid.array())
-    assert resumed.state.replans == full.state.replans
-    assert [r.replans for r in resumed.state.history] == [r.replans for r in full.state.history]
-    assert [r.nfev for r in resumed.state.history] == [r.nfev for r in full.state.history]
-    assert all(resumed_follower.refusal(X) is None for X in resumed_follower.followed)
-
-
-class NearTaught:
-    """A dry run that accepts only paths whose via points moved at most ``d_max`` (m) from
-    the taught ones: only a shortened step gets through."""
-
-    def __init__(self, ex: KinematicExecutor, X0: Array, d_max: float) -> None:
-        self.ex, self.X0, self.d_max = ex, X0, d_max
-
-    def check(self, X: Array, attempt: int) -> Infeasible | None:
-        near = (
-            X.shape == self.X0.shape and np.abs(X[1:-1, :3] - self.X0[1:-1, :3]).max() <= self.d_max
-        )
-        if not near:
-            poses = _samples(self.ex, X)
-            k = len(poses) // 2
-            return Infeasible(poses[k].copy(), k, "speed", "too far from the taught path")
-        return None
-
-    def follow(self, X: Array, attempt: int) -> FollowOutcome:
-        return self.ex.follow(X, attempt)
-
-
-def test_a_loop_resumed_during_step_shortening_ends_where_an_uninterrupted_one_does() -> None:
-    """Interrupted at its 4th "replanned" event (the step-shortening phase), the resumed
-    loop ends with the X of an uninterrupted run."""
-    X0, ex = wall_scene()
-    full = run_correction_loop(X0, PE, NearTaught(ex, X0, 0.021), max_attempts=3)
-    saved: list[str] = []
-
-    def interrupt(event: LoopEvent) -> None:
-        rec = event.record
-        if event.kind == "replanned" and rec is not None and rec.replans == MAX_REPLANS - 1:
-            saved.append(event.state.to_json())
-            raise _StopError
-
-    X0, ex = wall_scene()
-    with pytest.raises(_StopError):
-        run_correction_loop(X0, PE, NearTaught(ex, X0, 0.021), max_attempts=3, on_event=interrupt)
-    X0, ex = wall_scene()
-    state = LoopState.from_json(saved[0])
-    resumed = run_correction_loop(X0, PE, NearTaught(ex, X0, 0.021), max_attempts=3, state=state)
-    assert resumed.state.status == full.state.status
-    np.testing.assert_array_equal(resumed.state.X, full.state.X)
