@@ -10,8 +10,8 @@ from pathlib import Path
 
 import pytest
 
-from touchpath.bridge.client import ExecutorClient
 from touchpath.bridge.executor import Executor
+from touchpath.bridge.executor_client import ExecutorClient
 from touchpath.bridge.node import ExecutorNode
 from touchpath.protocol.session import make_config, open_session
 

@@ -10,13 +10,13 @@ import sys
 import numpy as np
 import pytest
 
-from touchpath.bridge.client import ExecutorClient
+from touchpath.bridge.executor_client import ExecutorClient
 from touchpath.protocol.session import make_config, open_session
 from touchpath.scenes.task import list_scenes
 from touchpath.simulator.arm import ARMS, PAPER_ARM, UR5E_ARM, dh_fk
-from touchpath.simulator.executor import MujocoExecutor
 from touchpath.simulator.ik import IKSolver
 from touchpath.simulator.model import build_model
+from touchpath.simulator.mujoco_executor import MujocoExecutor
 from touchpath.simulator.pose import absolute_rotations, quat_xyzw_to_matrix, rotation_error
 from touchpath.simulator.scene_dynamics import spline_poses
 from touchpath.simulator.server import ARM_NAMES

@@ -170,8 +170,8 @@ def test_the_example_bridge_reports_a_contact_in_the_protocols_convention(port: 
     """The fake vendor's F/T sensor gives what the tool exerts, in the tool frame; the bridge
     turns it into the force on the object in base (out of the block: -x) and the moment
     (p - p_tcp) x f about the TCP (probe tip 5 cm below it: about +y); it retraced home."""
-    from touchpath.bridge.client import ExecutorClient
     from touchpath.bridge.example_bridge import ExampleBridge
+    from touchpath.bridge.executor_client import ExecutorClient
     from touchpath.bridge.fake_vendor import FakeVendorArm
     from touchpath.protocol.examples import straight_trajectory
 

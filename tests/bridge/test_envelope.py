@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from touchpath.bridge.client import ExecutorClient
 from touchpath.bridge.envelope import Envelope, EnvelopeError, add_envelope_arguments
+from touchpath.bridge.executor_client import ExecutorClient
 from touchpath.bridge.mock import Box, KinematicMockExecutor
 from touchpath.bridge.node import ExecutorNode
 from touchpath.protocol.examples import straight_trajectory

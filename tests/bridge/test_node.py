@@ -7,7 +7,7 @@ from collections.abc import Callable
 
 import pytest
 
-from touchpath.bridge.client import ExecutorClient
+from touchpath.bridge.executor_client import ExecutorClient
 from touchpath.bridge.mock import Box, KinematicMockExecutor
 from touchpath.bridge.node import (
     REASON_BUSY,
@@ -21,7 +21,7 @@ from touchpath.bridge.node import (
 from touchpath.protocol import CommandReply, ExecutorInfo, encode, keys
 from touchpath.protocol.examples import straight_trajectory
 from touchpath.protocol.liveliness import Presence
-from touchpath.protocol.node import query_one
+from touchpath.protocol.node_loop import query_one
 from touchpath.protocol.session import make_config, open_session
 
 WALL = Box(lower=(0.45, -0.5, 0.0), upper=(0.6, 0.5, 1.0))

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from tests.support.doc_cell import doc_cell, write_task
-from touchpath.bridge.client import ExecutorClient
+from touchpath.bridge.executor_client import ExecutorClient
 from touchpath.bridge.mock import KinematicMockExecutor
 from touchpath.bridge.node import ExecutorNode
 from touchpath.bridge.serve import EXIT_CELL_TAKEN

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from touchpath.bridge.client import ExecutorClient
+from touchpath.bridge.executor_client import ExecutorClient
 from touchpath.bridge.mock import KinematicMockExecutor
 from touchpath.bridge.node import ExecutorNode
 from touchpath.planner.remote import ExecutorConflictError, RemoteFollower

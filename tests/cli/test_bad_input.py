@@ -200,7 +200,7 @@ def test_read_only_store_is_refused_by_the_planner_and_listed_by_runs(folder: Pa
 def test_relative_task_path_is_sent_absolute(folder: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A task file named relative to the user's folder goes to the planner as an absolute
     path; a scene name goes as it is."""
-    from touchpath.planner.client import prepare_task
+    from touchpath.planner.run_client import prepare_task
 
     monkeypatch.chdir(folder)
     assert prepare_task("good.json") == str(folder.resolve() / "good.json")

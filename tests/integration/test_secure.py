@@ -24,7 +24,7 @@ from pathlib import Path
 import pytest
 import zenoh
 
-from touchpath.bridge.client import ExecutorClient
+from touchpath.bridge.executor_client import ExecutorClient
 from touchpath.cli.certs import make_certs
 from touchpath.cli.services import Service, start, stop_all, touchpath_argv
 from touchpath.planner.store import RunStore
@@ -38,7 +38,7 @@ from touchpath.protocol.messages import (
     Result,
     Trajectory,
 )
-from touchpath.protocol.node import reliable_publisher
+from touchpath.protocol.node_loop import reliable_publisher
 from touchpath.protocol.secure import secure_config
 from touchpath.protocol.session import free_loopback_port, make_config, open_session
 

@@ -11,7 +11,7 @@ from touchpath.planner.zlink import MAX_EXPECTED, MAX_RESULTS, ZenohExecutorLink
 from touchpath.protocol import keys
 from touchpath.protocol.codec import encode
 from touchpath.protocol.messages import Result, Trajectory
-from touchpath.protocol.node import reliable_publisher
+from touchpath.protocol.node_loop import reliable_publisher
 from touchpath.protocol.session import free_loopback_port, make_config, open_session
 
 pytestmark = pytest.mark.timeout(60)

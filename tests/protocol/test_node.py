@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import pytest
 
 from touchpath.protocol import Heartbeat, Trajectory, encode
-from touchpath.protocol.node import Inbox, Sequencer
+from touchpath.protocol.node_loop import Inbox, Sequencer
 
 
 @dataclass

@@ -12,7 +12,7 @@ import pytest
 from touchpath.geometry.path import polyline_length
 from touchpath.protocol.messages import Trajectory
 from touchpath.scenes.task import list_scenes, load_task
-from touchpath.simulator.executor import MujocoExecutor
+from touchpath.simulator.mujoco_executor import MujocoExecutor
 from touchpath.simulator.scene_dynamics import spline_poses
 
 STEP_M, STEP_RAD = 0.004, 0.02  # sample spacing

@@ -9,7 +9,7 @@ import numpy as np
 from touchpath.method.spline import sample_for_execution
 from touchpath.protocol.messages import Trajectory
 from touchpath.scenes.task import load_task
-from touchpath.simulator.executor import MujocoExecutor
+from touchpath.simulator.mujoco_executor import MujocoExecutor
 
 WALL = Path(__file__).resolve().parents[1] / "integration" / "data" / "wall" / "task.json"
 

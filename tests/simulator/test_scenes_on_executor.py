@@ -6,7 +6,7 @@ from scipy.spatial.transform import Rotation
 
 from touchpath.protocol.messages import Trajectory
 from touchpath.scenes.task import TaskSpec, list_scenes, load_task
-from touchpath.simulator.executor import MujocoExecutor
+from touchpath.simulator.mujoco_executor import MujocoExecutor
 from touchpath.simulator.scene_dynamics import spline_poses
 
 

@@ -22,7 +22,7 @@ from touchpath.protocol import keys
 from touchpath.protocol.codec import decode, encode
 from touchpath.protocol.liveliness import PeerWatcher, Presence
 from touchpath.protocol.messages import ExecutorInfo, ExecutorState, Result, Trajectory
-from touchpath.protocol.node import query_one, reliable_publisher
+from touchpath.protocol.node_loop import query_one, reliable_publisher
 from touchpath.protocol.session import free_loopback_port, make_config, open_session
 from touchpath.scenes.task import load_task
 from touchpath.simulator.scene_dynamics import spline_poses

@@ -15,12 +15,12 @@ from contextlib import ExitStack
 import numpy as np
 import pytest
 
-from touchpath.bridge.client import ExecutorClient
 from touchpath.bridge.envelope import DEFAULT_ENVELOPE
+from touchpath.bridge.executor_client import ExecutorClient
 from touchpath.bridge.node import REASON_STOPPED, ExecutorNode
 from touchpath.protocol.messages import Trajectory
 from touchpath.protocol.session import make_config, open_session
-from touchpath.simulator.executor import MujocoExecutor
+from touchpath.simulator.mujoco_executor import MujocoExecutor
 
 CELL = "stoptest"
 

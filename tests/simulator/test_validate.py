@@ -12,7 +12,7 @@ from numpy.typing import NDArray
 from touchpath.method.spline import sample_for_execution
 from touchpath.protocol.messages import CheckReply, Trajectory
 from touchpath.scenes.task import TaskSpec, load_task
-from touchpath.simulator.executor import MujocoExecutor
+from touchpath.simulator.mujoco_executor import MujocoExecutor
 
 Array = NDArray[np.float64]
 SCENE = "part_extraction"

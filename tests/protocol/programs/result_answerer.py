@@ -11,7 +11,7 @@ import json
 
 from touchpath.protocol import Result, Trajectory, keys
 from touchpath.protocol.liveliness import Presence
-from touchpath.protocol.node import Inbox, Outbox, Sequencer, reliable_publisher
+from touchpath.protocol.node_loop import Inbox, Outbox, Sequencer, reliable_publisher
 from touchpath.protocol.session import install_stop_handlers, make_config, open_session
 
 

@@ -14,7 +14,7 @@ import time
 from touchpath.protocol import Result, keys
 from touchpath.protocol.examples import straight_trajectory
 from touchpath.protocol.liveliness import PeerWatcher
-from touchpath.protocol.node import Inbox, Outbox, Sequencer, reliable_publisher
+from touchpath.protocol.node_loop import Inbox, Outbox, Sequencer, reliable_publisher
 from touchpath.protocol.session import make_config, open_session
 
 

@@ -27,7 +27,7 @@ from touchpath.protocol import keys
 from touchpath.protocol.codec import decode, encode
 from touchpath.protocol.examples import example_messages
 from touchpath.protocol.messages import Result
-from touchpath.protocol.node import Sequencer, reliable_publisher
+from touchpath.protocol.node_loop import Sequencer, reliable_publisher
 from touchpath.protocol.session import (
     free_loopback_port,
     install_stop_handlers,

@@ -24,7 +24,7 @@ from touchpath.planner.job import JobContext, run_job
 from touchpath.planner.local_link import LocalLink
 from touchpath.planner.store import RunStore
 from touchpath.protocol.messages import JobRequest
-from touchpath.simulator.executor import MujocoExecutor
+from touchpath.simulator.mujoco_executor import MujocoExecutor
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

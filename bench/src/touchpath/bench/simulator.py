@@ -40,8 +40,8 @@ def run_bench(
 
     from touchpath.protocol.messages import Trajectory
     from touchpath.simulator.arm import dh_fk
-    from touchpath.simulator.executor import HOME_Q, MujocoExecutor
     from touchpath.simulator.model import Primitive
+    from touchpath.simulator.mujoco_executor import HOME_Q, MujocoExecutor
 
     if not 0.0 < length_m <= 1.0:
         raise ValueError(f"length must be in (0, 1] m, got {length_m}")

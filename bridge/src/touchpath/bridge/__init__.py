@@ -4,8 +4,8 @@ protocol, a kinematic mock, a client, a hardware template and a conformance chec
 Start from ``touchpath.bridge.template``; the contract is docs/protocol.md.
 """
 
-from touchpath.bridge.client import ExecutorClient
 from touchpath.bridge.executor import Executor
+from touchpath.bridge.executor_client import ExecutorClient
 from touchpath.bridge.mock import Box, KinematicMockExecutor
 from touchpath.bridge.node import ExecutorNode
 

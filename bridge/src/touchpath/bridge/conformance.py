@@ -32,7 +32,7 @@ from dataclasses import asdict, dataclass
 
 import zenoh
 
-from touchpath.bridge.client import ExecutorClient
+from touchpath.bridge.executor_client import ExecutorClient
 from touchpath.bridge.node import describe_executors
 from touchpath.protocol import keys
 from touchpath.protocol.messages import PROTOCOL_VERSION, ExecutorState, Trajectory

@@ -3,7 +3,7 @@ protocol.
 
 Threads, and why:
 
-* Zenoh callbacks only decode and enqueue into an :class:`~touchpath.protocol.node.Inbox`.
+* Zenoh callbacks only decode and enqueue into an :class:`~touchpath.protocol.node_loop.Inbox`.
 * The *node thread* takes events: answers ``info``/``command`` queries, dedups trajectories by
   id, refuses work while busy, runs the planner-heartbeat watchdog.
 * The *worker thread* runs ``execute``/``home``, which block for the length of a motion.
@@ -47,7 +47,7 @@ from touchpath.protocol.messages import (
     Result,
     Trajectory,
 )
-from touchpath.protocol.node import (
+from touchpath.protocol.node_loop import (
     Event,
     Inbox,
     Outbox,

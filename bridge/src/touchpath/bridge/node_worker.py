@@ -20,7 +20,7 @@ import zenoh
 from touchpath.bridge.executor import Executor
 from touchpath.protocol.codec import encode
 from touchpath.protocol.messages import Command, CommandReply, Message, Result, Trajectory
-from touchpath.protocol.node import Outbox, Sequencer
+from touchpath.protocol.node_loop import Outbox, Sequencer
 
 log = logging.getLogger("touchpath.bridge.node")
 

@@ -31,16 +31,16 @@ from typing import Any
 import zenoh
 
 from touchpath.cli.main import one_line
-from touchpath.planner.client import check_task_values
 from touchpath.planner.job import JobContext, job_noise, run_job, validate_request
 from touchpath.planner.remote import ExecutorLink
+from touchpath.planner.run_client import check_task_values
 from touchpath.planner.store import RunStore, StoreError, default_store_path
 from touchpath.planner.warmup import warm_up
 from touchpath.planner.zlink import ZenohExecutorLink
 from touchpath.protocol import keys
 from touchpath.protocol.liveliness import Presence
 from touchpath.protocol.messages import JobEvent, JobReply, JobRequest
-from touchpath.protocol.node import Inbox, Sequencer, reliable_put, reply
+from touchpath.protocol.node_loop import Inbox, Sequencer, reliable_put, reply
 from touchpath.protocol.session import (
     add_session_arguments,
     config_from_args,

@@ -37,7 +37,7 @@ from touchpath.protocol.messages import (
     Result,
     Trajectory,
 )
-from touchpath.protocol.node import (
+from touchpath.protocol.node_loop import (
     Outbox,
     Sequencer,
     describe_executors,
@@ -63,8 +63,8 @@ def executor_census(
     session: zenoh.Session, cell: str, timeout_s: float = CENSUS_TIMEOUT_S
 ) -> list[str]:
     """One line per executor answering ``executor/info`` on ``cell``
-    (:func:`touchpath.protocol.node.describe_executors`): more than one means the planner must not
-    send."""
+    (:func:`touchpath.protocol.node_loop.describe_executors`): more than one means the
+    planner must not send."""
     return describe_executors(session, cell, timeout_s)
 
 

@@ -25,7 +25,7 @@ from touchpath.protocol import keys
 from touchpath.protocol.codec import decode, encode
 from touchpath.protocol.errors import ProtocolError
 from touchpath.protocol.messages import Heartbeat
-from touchpath.protocol.node import Sequencer, stream_publisher
+from touchpath.protocol.node_loop import Sequencer, stream_publisher
 
 log = logging.getLogger(__name__)
 

@@ -97,7 +97,7 @@ class Message(_Strict):
     """Name of the sending node (e.g. ``executor``, ``planner``), free text."""
     seq: NonNegativeInt = 0
     """Per-sender, per-key sequence number, counting from 0 (see
-    ``touchpath.protocol.node.Sequencer``)."""
+    ``touchpath.protocol.node_loop.Sequencer``)."""
     msg_id: Id = Field(default_factory=_new_msg_id)
     """Unique id of this message (uuid4 hex by default)."""
     frame: str = Field(default="base", min_length=1, max_length=64)

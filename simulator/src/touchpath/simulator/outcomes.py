@@ -1,7 +1,7 @@
 """The Results and ContactReport the MuJoCo executor reports for trajectories that do not move or
 that end in contact.
 
-Split from :mod:`touchpath.simulator.executor` (whose :class:`MujocoExecutor` calls these).
+Split from :mod:`touchpath.simulator.mujoco_executor` (whose :class:`MujocoExecutor` calls these).
 """
 
 from __future__ import annotations

@@ -1,8 +1,8 @@
 """``touchpath sim``: the MuJoCo executor served over Zenoh as the cell's executor.
 
-The server is thin: it builds a :class:`~touchpath.simulator.executor.MujocoExecutor` for the scene
-and
-hands it to :class:`touchpath.bridge.node.ExecutorNode`, which owns every Zenoh entity, the worker
+The server is thin: it builds a
+:class:`~touchpath.simulator.mujoco_executor.MujocoExecutor` for the scene and hands it to
+:class:`touchpath.bridge.node.ExecutorNode`, which owns every Zenoh entity, the worker
 thread, state publishing and the planner-heartbeat watchdog (it calls ``executor.stop()`` when
 the planner goes silent; ``execute`` polls that every 1 ms tick). The simulator is the cell's
 hub: it listens on ``tcp/127.0.0.1:<port>`` unless told otherwise.
@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
         # Called once the cell is known to be free: a second simulator on a cell is refused
         # before it spends a second on MuJoCo. Heavy imports here, so `touchpath sim --help`
         # stays quick.
-        from touchpath.simulator.executor import MujocoExecutor
+        from touchpath.simulator.mujoco_executor import MujocoExecutor
 
         built.append(
             MujocoExecutor(

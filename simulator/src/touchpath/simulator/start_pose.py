@@ -1,7 +1,7 @@
 """Where the MuJoCo executor's arm starts: a task's start configuration, the joints path IK
 starts from, and the return to the start after a contact.
 
-Split from :mod:`touchpath.simulator.executor` (whose :class:`MujocoExecutor` calls these).
+Split from :mod:`touchpath.simulator.mujoco_executor` (whose :class:`MujocoExecutor` calls these).
 """
 
 from __future__ import annotations

@@ -1,7 +1,7 @@
 """Where the simulated arm's TCP may go: the paper arm's :class:`Workspace` (a reach sphere above
 a floor, the type of ``touchpath.geometry.workspace``, re-imported here).
 
-Re-exported by :mod:`touchpath.simulator.executor` (``Workspace``, ``DEFAULT_WORKSPACE``).
+Re-exported by :mod:`touchpath.simulator.mujoco_executor` (``Workspace``, ``DEFAULT_WORKSPACE``).
 """
 
 from __future__ import annotations

@@ -119,7 +119,7 @@ COMMANDS: Mapping[str, Subcommand] = _table(
     Subcommand("sim", "touchpath.simulator.server", "serve the MuJoCo simulator as an executor"),
     Subcommand("render", "touchpath.simulator.render_cli", "render a scene offscreen to PNG"),
     Subcommand("planner", "touchpath.planner.service", "run the planner service for a cell"),
-    Subcommand("run", "touchpath.planner.client", "submit a correction job and follow it"),
+    Subcommand("run", "touchpath.planner.run_client", "submit a correction job and follow it"),
     Subcommand("runs", "touchpath.planner.runs_cli", "list runs in the run store"),
     Subcommand(
         "report", "touchpath.planner.report", "write plots for a stored run", extra="report"

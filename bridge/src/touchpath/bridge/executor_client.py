@@ -26,7 +26,7 @@ from touchpath.protocol.messages import (
     Result,
     Trajectory,
 )
-from touchpath.protocol.node import Inbox, Outbox, Sequencer, query_one, reliable_publisher
+from touchpath.protocol.node_loop import Inbox, Outbox, Sequencer, query_one, reliable_publisher
 
 EXECUTOR_ROLE = "executor"
 PLANNER_ROLE = "planner"

@@ -1,4 +1,5 @@
-"""Tests of touchpath.simulator.executor: pre-motion checks, contact, homing, reach, commands."""
+"""Tests of touchpath.simulator.mujoco_executor: pre-motion checks, contact, homing, reach,
+commands."""
 
 import time
 
@@ -8,8 +9,8 @@ from scipy.spatial.transform import Rotation
 
 from touchpath.protocol.messages import Command, Trajectory
 from touchpath.simulator.arm import dh_fk
-from touchpath.simulator.executor import HOME_Q, MujocoExecutor
 from touchpath.simulator.model import Primitive
+from touchpath.simulator.mujoco_executor import HOME_Q, MujocoExecutor
 
 # R_ref = the home orientation (TCP pointing down), so rotation vectors are zero along paths.
 R_HOME = dh_fk(HOME_Q)[:3, :3]
