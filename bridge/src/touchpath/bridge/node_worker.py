@@ -20,7 +20,7 @@ import zenoh
 from touchpath.bridge.executor import Executor
 from touchpath.protocol.codec import encode
 from touchpath.protocol.messages import Command, CommandReply, Message, Result, Trajectory
-from touchpath.protocol.node_loop import Outbox, Sequencer
+from touchpath.protocol.node_loop import Outbox, Sequencer, reply
 
 log = logging.getLogger("touchpath.bridge.node")
 
@@ -179,10 +179,7 @@ class NodeWorker:
         self.published.append(msg)
 
     def _reply(self, query: zenoh.Query, msg: Message) -> None:
-        try:
-            query.reply(query.key_expr, encode(self._sequencer.stamp(msg)))
-        finally:
-            query.drop()
+        reply(query, msg, self._sequencer)
 
     def _joints(self) -> list[float]:
         return list(self.executor.state().joint_positions)
