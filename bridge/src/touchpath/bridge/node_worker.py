@@ -20,7 +20,8 @@ import zenoh
 from touchpath.bridge.executor import Executor
 from touchpath.protocol.codec import encode
 from touchpath.protocol.messages import Command, CommandReply, Message, Result, Trajectory
-from touchpath.protocol.node_loop import Outbox, Sequencer, reply
+from touchpath.protocol.node_loop import Outbox, Sequencer
+from touchpath.protocol.node_loop import reply as answer_query
 
 log = logging.getLogger("touchpath.bridge.node")
 
@@ -179,7 +180,7 @@ class NodeWorker:
         self.published.append(msg)
 
     def _reply(self, query: zenoh.Query, msg: Message) -> None:
-        reply(query, msg, self._sequencer)
+        answer_query(query, msg, self._sequencer)
 
     def _joints(self) -> list[float]:
         return list(self.executor.state().joint_positions)
