@@ -123,12 +123,7 @@ class ZenohExecutorLink:
         Raises :class:`~touchpath.planner.remote.ExecutorConflictError`, sending nothing, when more
         than one executor answers on the cell.
         """
-        seen = executor_census(self.session, self.cell)
-        if len(seen) > 1:
-            raise ExecutorConflictError(
-                f"cell {self.cell!r} has {len(seen)} executors: {'; '.join(seen)}; refusing to "
-                f"send {trajectory.trajectory_id} (each would run it): stop all but one"
-            )
+        self._refuse_a_shared_cell(f"send {trajectory.trajectory_id} (each would run it)")
         with self._cond:
             self._expected[trajectory.trajectory_id] = None
             self._expected.move_to_end(trajectory.trajectory_id)
@@ -164,8 +159,24 @@ class ZenohExecutorLink:
             return "gone"
         return "present" if self.watcher.beating else "silent"
 
+    def _refuse_a_shared_cell(self, what: str) -> None:
+        """Raise ExecutorConflictError when more than one executor answers on the cell."""
+        seen = executor_census(self.session, self.cell)
+        if len(seen) > 1:
+            raise ExecutorConflictError(
+                f"cell {self.cell!r} has {len(seen)} executors: {'; '.join(seen)}; refusing to "
+                f"{what}: stop all but one"
+            )
+
     def command(self, command: Command, timeout_s: float) -> CommandReply | None:
-        """Send ``command`` to the executor's command queryable; None without an answer."""
+        """Send ``command`` to the executor's command queryable; None without an answer.
+
+        Raises ExecutorConflictError, sending nothing, when more than one executor answers on
+        the cell (each would act on it, and the first reply would speak for all). A ``stop``
+        is always sent: stopping every executor on the cell is what its sender wants.
+        """
+        if command.action != "stop":
+            self._refuse_a_shared_cell(f"send the command {command.action!r} (each would act)")
         try:
             reply = query_one(
                 self.session, keys.command(self.cell), command, CommandReply, timeout_s
