@@ -1,6 +1,5 @@
-"""A contact met again where the last correction left the path unmoved gets the path a new
-control point on the segment that met it (touchpath.method.explore, touchpath.method.loop;
-method.md §9)."""
+"""A contact met again where the last correction left the path unmoved gets the path a new control
+point on the segment that met it (touchpath.method.explore, touchpath.method.loop; method.md §9)."""
 
 from __future__ import annotations
 

@@ -2,9 +2,8 @@
 100 contacts.
 
 Starts from the stored 5-control-point case of ``bench/src/touchpath/bench/bench_data/`` (six
-contacts at a
-slot's entrance) and grows its contact history by seeded copies of its contacts, in one of
-two ways (``--history``, both by default):
+contacts at a slot's entrance) and grows its contact history by seeded copies of its contacts, in
+one of two ways (``--history``, both by default):
 
 * ``clustered``: each copy's position jittered by N(0, 2 cm) per axis, its wrench and
   rotation unchanged, so that 100 contacts lie within a few centimetres of six spots. A

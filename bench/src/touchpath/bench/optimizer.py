@@ -1,10 +1,9 @@
 """``touchpath bench optimizer``: seconds per optimisation, fast kernel against a reference.
 
 Replays the stored contact histories in ``bench/src/touchpath/bench/bench_data/`` (recorded on the
-kinematic
-test executor; N = 3..8 control points, 1..20 contacts). For each it times one correction's
-optimisation (Nelder-Mead with the paper's budget and tolerances, per-kind simplex), median
-over ``--repeats`` runs, with
+kinematic test executor; N = 3..8 control points, 1..20 contacts). For each it times one
+correction's optimisation (Nelder-Mead with the paper's budget and tolerances, per-kind simplex),
+median over ``--repeats`` runs, with
 
 * the default optimiser: :class:`touchpath.method.optimizer_jit.JitNelderMead` on the compiled
   objective of :mod:`touchpath.method.cost_jit` (``seconds``, ``cpu_seconds``, ``nfev``, ``cost``;

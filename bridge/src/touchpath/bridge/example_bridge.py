@@ -1,8 +1,7 @@
-"""Example bridge: a vendor-controlled arm (touchpath.bridge.fake_vendor) on the kit's Executor
-base.
+"""Example bridge: a vendor-controlled arm (touchpath.bridge.fake_vendor) on the kit's Executor.
 
-    python -m touchpath.bridge.example_bridge --cell cell1      # then: touchpath conformance
-    --cell cell1
+    python -m touchpath.bridge.example_bridge --cell cell1
+    touchpath conformance --cell cell1          # in a second shell
 
 docs/bridge.md walks through it. The node (touchpath.bridge.node) does the protocol; this class maps
 trajectories to the vendor's move/stop/read calls and converts its conventions to ours.

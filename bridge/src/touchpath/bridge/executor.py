@@ -1,8 +1,7 @@
 """The one interface every executor backend implements (MuJoCo simulator, real arm, mock).
 
 :class:`touchpath.bridge.node.ExecutorNode` serves any :class:`Executor` over the protocol, so a
-backend
-never touches Zenoh: it validates, moves, senses and reports. Threading contract:
+backend never touches Zenoh: it validates, moves, senses and reports. Threading contract:
 ``execute`` and ``home`` run on the node's worker thread, one at a time; ``stop`` and
 ``state`` may be called from any thread at any moment and must be safe and quick.
 """

@@ -10,17 +10,16 @@ from one length, the held object's diameter D = 2 L (L its bounding radius about
     b_p     = clip(0.4 D, 0.04, 0.10)      d_r     = clip(D, 0.05, 0.30)
     min_lever_m = 0.25 L
 
-so a contact's cost is about as wide as the object that touched (a wide cost on a small part
-sends the path far away; the paper's part box used 0.5 m), the path clears a contact by about
-half the object, and a contact concerns the control points within one object length. (The
-first rule used the radius L in place of D: measured on the generalization scenes it made
-steps too short to reach past an edge; docs/method.md section 10.) The
-weights are Table 1(c)'s (part extraction: orientation on, moderate shape terms) with the
-orientation weight of W at Table 1(b)'s 0.5, between the two tasks that turn the object.
-A contact whose force passes within L / 4 of the TCP gives no orientation term
-(``min_lever_m``, docs/method.md section 11): turning about it cannot free the object. This
-needs L from the held object: L estimated from the lever arms themselves, or the default
-size, keeps every moment.
+so a contact's cost is about as wide as the object that touched (a wide cost on a small part sends
+the path far away; the paper's part box used 0.5 m), the path clears a contact by about half the
+object, and a contact concerns the control points within one object length. (The first rule used the
+radius L in place of D: measured on the generalization scenes it made steps too short to reach past
+an edge; docs/method.md section 10.) The weights are Table 1(c)'s (part extraction: orientation on,
+moderate shape terms) with the orientation weight of W at Table 1(b)'s 0.5, between the two tasks
+that turn the object. A contact whose force passes within L / 4 of the TCP gives no orientation term
+(``min_lever_m``, docs/method.md section 11): turning about it cannot free the object. This needs L
+from the held object: L estimated from the lever arms themselves, or the default size, keeps every
+moment.
 
 L comes from the task's ``held_object`` when it is given; a hardware cell may give none,
 and then L is estimated from the contacts themselves: the median lever arm |n| / |f| of the
@@ -79,10 +78,9 @@ MIN_LEVER_FRACTION = 0.25
 
 def auto_params(size_m: float | None, *, measured: bool = True, **overrides: Any) -> MethodParams:
     """The ``auto`` parameters for a held object of bounding radius ``size_m`` (m; None:
-    DEFAULT_SIZE_M), with field overrides applied (module docstring). ``measured``: the size
-    is the object's own (the task's held object); False when it was estimated from the
-    contacts' lever arms, which then keeps every moment (``min_lever_m`` = 0), as does an
-    unknown size."""
+    DEFAULT_SIZE_M), with field overrides applied (module docstring). ``measured``: the size is the
+    object's own (the task's held object); False when it was estimated from the contacts' lever
+    arms, which then keeps every moment (``min_lever_m`` = 0), as does an unknown size."""
     known = size_m is not None and bool(np.isfinite(size_m)) and size_m > 0
     L = float(size_m) if known and size_m is not None else DEFAULT_SIZE_M
     # Widths from the held object's diameter; an estimate from lever arms (or the default

@@ -1,11 +1,10 @@
 """One planner job: load the task, run (or resume) the correction loop against the cell's
 executor, persist every step, publish progress, and write the run's summary.
 
-Ordering, so that a planner killed at any instant loses nothing: the trajectory is stored
-before it is sent, the result before the loop sees it (``touchpath.planner.remote``), and the loop
-state
-after every step (here). A resumed run starts from the newest stored state; an attempt whose
-result is already stored is replayed, not re-executed.
+Ordering, so that a planner killed at any instant loses nothing: the trajectory is stored before it
+is sent, the result before the loop sees it (``touchpath.planner.remote``), and the loop state after
+every step (here). A resumed run starts from the newest stored state; an attempt whose result is
+already stored is replayed, not re-executed.
 """
 
 from __future__ import annotations

@@ -1,11 +1,10 @@
 """`touchpath play RUN_ID`: send a stored run's path to the cell's executor once, uncorrected.
 
-It replays the run's final path (or attempt K's, ``--attempt K``) exactly as the planner sends
-a path: the spline through the stored control points, sampled and timed by
+It replays the run's final path (or attempt K's, ``--attempt K``) exactly as the planner sends a
+path: the spline through the stored control points, sampled and timed by
 :class:`touchpath.planner.remote.RemoteFollower`, after the same scene set-up as the run (scene,
-seed and
-noise, on a simulator; a real arm needs none). On a contact nothing is corrected: the executor
-stops and homes as always, and play reports it.
+seed and noise, on a simulator; a real arm needs none). On a contact nothing is corrected: the
+executor stops and homes as always, and play reports it.
 
 play drives the executor itself, as the conformance check does: it announces itself as role
 ``planner`` (liveliness token and heartbeat, which the executor's watchdog requires) and

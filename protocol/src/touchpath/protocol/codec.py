@@ -1,9 +1,8 @@
 """msgpack codec: ``encode(msg) -> bytes`` and ``decode(bytes) -> Message``.
 
-Decoding runs in a fixed order so a receiver can tell its peer exactly what went wrong:
-size limit, msgpack parse, top-level map, protocol version, header presence, kind, then field
-validation. Every failure is a :class:`~touchpath.protocol.errors.ProtocolError`; nothing else
-escapes
+Decoding runs in a fixed order so a receiver can tell its peer exactly what went wrong: size limit,
+msgpack parse, top-level map, protocol version, header presence, kind, then field validation. Every
+failure is a :class:`~touchpath.protocol.errors.ProtocolError`; nothing else escapes
 ``decode`` whatever the bytes.
 """
 

@@ -3,8 +3,7 @@
 
 A task is one of the paper's scenes (Fig. 7) or one of our generalization scenes
 (``touchpath.scenes.catalog``) with everything the planner and the executor need to run it: the
-taught
-control points, the parameter preset name, the contact threshold, the held object and how the
+taught control points, the parameter preset name, the contact threshold, the held object and how the
 scene varies between trials. The format is decided in
 ``docs/conventions.md``; the fields below add what the simulator needs.
 
@@ -188,8 +187,7 @@ class TaskSpec(_Strict):
     """Taught start, via..., goal poses (N x 6, base frame, rotation vectors rel. R_ref)."""
     params: str = "auto"
     """Name of the parameter preset in ``touchpath.method.params``: a Table 1 preset (named after
-    the
-    paper's scenes) or ``"auto"`` (widths derived from the held object)."""
+    the paper's scenes) or ``"auto"`` (widths derived from the held object)."""
     param_overrides: dict[str, Any] = Field(default_factory=dict)
     contact_force_threshold_n: float = Field(gt=0.0)
     tcp_speed_m_s: float = Field(gt=0.0, le=2.0)

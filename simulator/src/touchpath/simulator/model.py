@@ -1,11 +1,9 @@
 """Compose the MuJoCo model of one task: the arm, the scene's obstacles and the held object.
 
 ``build_model(task, seed)`` reads ``scenes/src/touchpath/scenes/<name>/scene.xml`` (obstacles only;
-its world frame
-is the robot base frame), adds the arm of :mod:`touchpath.simulator.arm` at the origin, puts the
-task's
-held-object geoms on the body ``held_object`` (TCP frame), applies the scene's seeded
-perturbation and returns the compiled model with the indices the simulator needs.
+its world frame is the robot base frame), adds the arm of :mod:`touchpath.simulator.arm` at the
+origin, puts the task's held-object geoms on the body ``held_object`` (TCP frame), applies the
+scene's seeded perturbation and returns the compiled model with the indices the simulator needs.
 
 ``build_model(None)`` is the arm over a floor, for tests; ``obstacles=`` and ``held_geoms=``
 add primitives programmatically in either case.

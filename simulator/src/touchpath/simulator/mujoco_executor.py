@@ -95,8 +95,7 @@ class MujocoExecutor(Executor):
     noise (None: the task's Table 3 level, 0 without a task); ``realtime`` paces motion to the
     wall clock; ``homing`` is how the arm returns after a contact. ``obstacles`` and
     ``held_geoms`` (see :func:`touchpath.simulator.model.build_model`) add test geometry. ``arm``:
-    the
-    robot (``touchpath.simulator.arm.ARMS`` name or spec; the paper's by default); ``workspace``
+    the robot (``touchpath.simulator.arm.ARMS`` name or spec; the paper's by default); ``workspace``
     defaults to that arm's reach about its shoulder.
     """
 

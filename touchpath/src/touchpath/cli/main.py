@@ -231,8 +231,7 @@ def port_number(text: str) -> int:
 
 _SESSION_FLAG_TYPES: dict[str, Callable[[str], Any]] = {"--port": port_number}
 """Validators for the Zenoh session flags (``touchpath.protocol.session.add_session_arguments``,
-group
-"zenoh"), which declare a bare ``type=int``."""
+group "zenoh"), which declare a bare ``type=int``."""
 
 
 class OneLineParser(argparse.ArgumentParser):
