@@ -67,6 +67,11 @@ class Contact:
         """n^c (3,), N·m about the TCP."""
         return self.wrench[3:]
 
+    def with_moment(self, moment: Array) -> Contact:
+        """The same contact (pose, force, joints) with moment ``moment`` (3,), N·m about the
+        TCP: how the cost is shown a moment other than the measured one."""
+        return Contact(self.pose, np.concatenate([self.force, moment]), self.joint_positions)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready mapping; floats round-trip exactly through ``json``."""
         q = None if self.joint_positions is None else self.joint_positions.tolist()
@@ -108,7 +113,7 @@ def without_short_levers(contacts: Sequence[Contact], min_lever_m: float) -> lis
     for c in contacts:
         f = float(np.linalg.norm(c.force))
         if f > 1e-9 and float(np.linalg.norm(c.moment)) < min_lever_m * f:
-            c = Contact(c.pose, np.concatenate([c.force, np.zeros(3)]), c.joint_positions)
+            c = c.with_moment(np.zeros(3))
         out.append(c)
     return out
 

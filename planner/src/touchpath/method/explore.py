@@ -88,8 +88,7 @@ def explored_contacts(contacts: Sequence[Contact], modes: Sequence[int]) -> list
             out.append(c)
             continue
         n = float(np.linalg.norm(c.moment))
-        wrench = np.concatenate([c.force, n * axis_for_mode(c.force, c.moment, mode)])
-        out.append(Contact(c.pose, wrench, c.joint_positions))
+        out.append(c.with_moment(n * axis_for_mode(c.force, c.moment, mode)))
     return out
 
 
