@@ -8,6 +8,7 @@ import queue
 import time
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 import pytest
 import zenoh
@@ -220,7 +221,7 @@ def test_oversized_messages_are_dropped_in_the_transport(
         # Probe until the executor's subscriber declaration has reached us, then drain; the
         # puts below are ordered behind an end marker, so nothing waits on a clock.
         assert _wait(lambda: session.put(hb, b"p") or not ex.got.empty())
-        assert _wait(lambda: not ex.drain())
+        assert _wait(lambda: _drained(ex.got))
         session.put(hb, b"x" * (2 * MAX_MESSAGE_BYTES))
         session.put(hb, b"y" * (1024 * 1024))
         session.put(hb, b"end")
@@ -271,7 +272,7 @@ def test_the_plain_defaults_drop_oversized_messages_too(port: int) -> None:
     assert [n for n in seen if n != 1] == [1024, 3]  # late 1-byte probes aside
 
 
-def _drained(q: queue.Queue[int]) -> bool:
+def _drained(q: queue.Queue[Any]) -> bool:
     """Empty the queue; True once nothing arrived since the previous call (probes settle)."""
     empty = q.empty()
     while not q.empty():
