@@ -83,9 +83,10 @@ def auto_params(size_m: float | None, *, measured: bool = True, **overrides: Any
     arms, which then keeps every moment (``min_lever_m`` = 0), as does an unknown size."""
     known = size_m is not None and bool(np.isfinite(size_m)) and size_m > 0
     L = float(size_m) if known and size_m is not None else DEFAULT_SIZE_M
+    own = known and measured  # the held object's own size, not an estimate or a guess
     # Widths from the held object's diameter; an estimate from lever arms (or the default
     # size) is used as it is (docs/method.md section 10).
-    D = 2.0 * L if known and measured else L
+    D = 2.0 * L if own else L
     clear = float(np.clip(0.5 * D, 0.05, 0.10))
     base = MethodParams(
         alpha=(1, 10, 10, 5),
@@ -105,6 +106,6 @@ def auto_params(size_m: float | None, *, measured: bool = True, **overrides: Any
         d_r=float(np.clip(D, 0.05, 0.30)),
         d_g=0.01,
         # The rule needs a size that is not itself made of lever arms (contacts) or a guess.
-        min_lever_m=MIN_LEVER_FRACTION * L if known and measured else 0.0,
+        min_lever_m=MIN_LEVER_FRACTION * L if own else 0.0,
     )
     return base.replace(**overrides) if overrides else base
