@@ -210,13 +210,17 @@ def _auto_task(**update: object) -> TaskSpec:
 
 def test_auto_task_with_a_held_object_is_sized_by_it() -> None:
     """An auto task's parameters come from its held object's bounding radius (part
-    extraction's bar: 0.025 m offset + its half-diagonal), its overrides applied, and no
-    contact-derived parameters."""
+    extraction's bar: 0.025 m offset + its half-diagonal), its overrides applied; each
+    correction's widths follow the step schedule (tests/method/test_step_scale.py), the full
+    ones once the step has grown."""
     task = _auto_task(param_overrides={"d_g": 0.02})
     L = 0.025 + math.sqrt(0.2**2 + 0.04**2 + 0.02**2)
     assert held_size_m(task) == pytest.approx(L, rel=1e-12)
     assert task_params(task) == auto_params(L, d_g=0.02)
-    assert contact_params(task) is None
+    derive = contact_params(task)
+    assert derive is not None
+    push = _contact([-10.0, 0, 0], [0, 0, 0])
+    assert derive([push] * 3) == auto_params(L, d_g=0.02)
 
 
 def test_held_size_is_the_largest_extent_over_the_held_geoms() -> None:

@@ -21,6 +21,10 @@ that turn the object. A contact whose force passes within L / 4 of the TCP gives
 from the held object: L estimated from the lever arms themselves, or the default size, keeps every
 moment.
 
+With the held object's own size, each correction takes a fraction of these lengths (D times
+:func:`step_scale`): a quarter at first, doubled by every contact that pushes back the way its
+predecessor did, up to the full widths (docs/method.md section 12).
+
 L comes from the task's ``held_object`` when it is given; a hardware cell may give none,
 and then L is estimated from the contacts themselves: the median lever arm |n| / |f| of the
 contacts with a force (the moment about the TCP is r x f, so |n| / |f| is the distance from
@@ -32,15 +36,26 @@ L = 0.10 m (also used as it is).
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
 from touchpath.method.contact import Contact
+from touchpath.method.errors import PlannerError
 from touchpath.method.params import MethodParams
 
-__all__ = ["DEFAULT_SIZE_M", "auto_params", "geom_extent_m", "size_from_contacts"]
+__all__ = [
+    "DEFAULT_SIZE_M",
+    "FIRST_STEP_FRACTION",
+    "SAME_FORCE_COS",
+    "STEP_GROWTH",
+    "auto_params",
+    "geom_extent_m",
+    "size_from_contacts",
+    "step_scale",
+]
 
 DEFAULT_SIZE_M = 0.10
 FORCE_EPS_N = 1e-6
@@ -76,17 +91,52 @@ MIN_LEVER_FRACTION = 0.25
 (MethodParams.min_lever_m, docs/method.md section 11)."""
 
 
-def auto_params(size_m: float | None, *, measured: bool = True, **overrides: Any) -> MethodParams:
+FIRST_STEP_FRACTION = 0.25
+"""The first corrections' widths, as a fraction of the full ones (docs/method.md section 12)."""
+STEP_GROWTH = 2.0
+"""Each repeated contact multiplies the widths by this, up to the full ones."""
+SAME_FORCE_COS = 0.8
+"""A contact "repeats" its predecessor when their forces point within about 37 degrees."""
+
+
+def step_scale(contacts: Sequence[Contact]) -> float:
+    """The fraction (0, 1] of the full widths that the contact history asks for (ours,
+    docs/method.md section 12): FIRST_STEP_FRACTION, times STEP_GROWTH for every contact
+    whose force points the way its predecessor's did (cosine > SAME_FORCE_COS; base frame),
+    at most 1.
+
+    The full widths reach past an edge the size of the held object, and a gap the object
+    must fit with a few centimetres to spare is much narrower: the first step is short, and
+    every time the cell pushes back the same way again the step doubles."""
+    repeats = 0
+    for prev, new in itertools.pairwise(contacts):
+        fp, fn = float(np.linalg.norm(prev.force)), float(np.linalg.norm(new.force))
+        if (
+            fp > FORCE_EPS_N
+            and fn > FORCE_EPS_N
+            and float(prev.force @ new.force) > (SAME_FORCE_COS * fp * fn)
+        ):
+            repeats += 1
+    return float(min(1.0, FIRST_STEP_FRACTION * STEP_GROWTH**repeats))
+
+
+def auto_params(
+    size_m: float | None, *, measured: bool = True, scale: float = 1.0, **overrides: Any
+) -> MethodParams:
     """The ``auto`` parameters for a held object of bounding radius ``size_m`` (m; None:
     DEFAULT_SIZE_M), with field overrides applied (module docstring). ``measured``: the size is the
     object's own (the task's held object); False when it was estimated from the contacts' lever
-    arms, which then keeps every moment (``min_lever_m`` = 0), as does an unknown size."""
+    arms, which then keeps every moment (``min_lever_m`` = 0), as does an unknown size.
+    ``scale`` in (0, 1]: the fraction of the widths' length D that this correction uses (the
+    held object's step schedule, :func:`step_scale`); the clips still apply."""
+    if not (np.isfinite(scale) and 0.0 < scale <= 1.0):
+        raise PlannerError(f"scale must be in (0, 1], got {scale}")
     known = size_m is not None and bool(np.isfinite(size_m)) and size_m > 0
     L = float(size_m) if known and size_m is not None else DEFAULT_SIZE_M
     own = known and measured  # the held object's own size, not an estimate or a guess
     # Widths from the held object's diameter; an estimate from lever arms (or the default
     # size) is used as it is (docs/method.md section 10).
-    D = 2.0 * L if own else L
+    D = (2.0 * L if own else L) * scale
     clear = float(np.clip(0.5 * D, 0.05, 0.10))
     base = MethodParams(
         alpha=(1, 10, 10, 5),

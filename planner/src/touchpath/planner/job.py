@@ -17,7 +17,12 @@ from typing import Any
 
 import numpy as np
 
-from touchpath.method.auto_params import auto_params, geom_extent_m, size_from_contacts
+from touchpath.method.auto_params import (
+    auto_params,
+    geom_extent_m,
+    size_from_contacts,
+    step_scale,
+)
 from touchpath.method.contact import Contact
 from touchpath.method.dh_ik import DHArm, PathIK
 from touchpath.method.errors import PlannerError
@@ -84,16 +89,24 @@ def held_size_m(task: TaskSpec) -> float | None:
 
 
 def contact_params(task: TaskSpec) -> Callable[[list[Contact]], MethodParams] | None:
-    """For an ``auto`` task without a held object: parameters re-derived from the contacts'
-    lever arms at each correction (touchpath.method.auto_params); None otherwise."""
-    if task.params != AUTO or held_size_m(task) is not None:
+    """For an ``auto`` task, the parameters of each correction from the contact history
+    (touchpath.method.auto_params): with a held object, its size and the step schedule
+    (step_scale); without one, the contacts' lever arms. None for a named preset."""
+    if task.params != AUTO:
         return None
     overrides = dict(task.param_overrides)
+    held = held_size_m(task)
+    if held is None:
 
-    def derive(contacts: list[Contact]) -> MethodParams:
-        return auto_params(size_from_contacts(contacts), measured=False, **overrides)
+        def from_levers(contacts: list[Contact]) -> MethodParams:
+            return auto_params(size_from_contacts(contacts), measured=False, **overrides)
 
-    return derive
+        return from_levers
+
+    def stepped(contacts: list[Contact]) -> MethodParams:
+        return auto_params(held, scale=step_scale(contacts), **overrides)
+
+    return stepped
 
 
 def job_noise(request: JobRequest, task: TaskSpec) -> float:
