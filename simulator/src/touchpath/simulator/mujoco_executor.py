@@ -89,8 +89,14 @@ class _Snapshot(NamedTuple):
 class MujocoExecutor(Executor):
     """The simulated arm as an :class:`touchpath.bridge.executor.Executor`.
 
-    ``scene``: a scene name for ``touchpath.scenes.task.load_task`` (None: the bare arm over a
-    floor);
+    ``scene``: anything ``touchpath.scenes.task.load_task`` takes: a scene name (a folder of
+    ``scenes/src/touchpath/scenes/``), a folder holding ``task.json`` or a task-file path, so a
+    scene outside the repository needs no listing in ``touchpath.scenes.catalog`` (None: the
+    bare arm over a floor). On the paper's arm the start configuration is the IK solution of
+    the task's first control point from its ``ik_seed_joints_rad`` (else from 20 random
+    restarts, else the raw seed: ``touchpath.simulator.start_pose.task_start_q``), and path IK
+    starts from it, so the seed chooses the arm's branch (scenes/README.md, "Writing a
+    scene"); ``Result.distance_m`` is the TCP path length travelled (to the contact, if any);
     ``seed`` perturbs the scene and seeds the noise; ``noise_sigma`` (N, N m) is the wrench
     noise (None: the task's Table 3 level, 0 without a task); ``realtime`` paces motion to the
     wall clock; ``homing`` is how the arm returns after a contact. ``obstacles`` and
