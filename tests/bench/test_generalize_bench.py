@@ -5,8 +5,15 @@ import json
 
 import pytest
 
-from touchpath.bench.generalize import add_arguments, aggregate, format_table, scene_figures
-from touchpath.scenes.catalog import GENERALIZATION_SCENES
+from touchpath.bench.generalize import (
+    add_arguments,
+    aggregate,
+    chosen_scenes,
+    format_table,
+    run,
+    scene_figures,
+)
+from touchpath.scenes.catalog import GENERALIZATION_SCENES, HELDOUT_SCENES
 
 
 def _summary(seed: int, success: bool, corrections: int, **extra) -> dict:
@@ -81,5 +88,15 @@ def test_the_bench_defaults_to_every_generalization_scene():
     parser = argparse.ArgumentParser()
     add_arguments(parser)
     args = parser.parse_args([])
-    assert args.scenes == list(GENERALIZATION_SCENES)
+    assert chosen_scenes(args) == list(GENERALIZATION_SCENES)
     assert args.seeds == 5 and not args.noise and args.out is None
+
+
+def test_heldout_runs_the_heldout_scenes_and_scenes_picks_any():
+    """--heldout runs the catalogue's held-out scenes; --scenes names any scenes; both at once
+    is refused with exit 2 before anything starts."""
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    assert chosen_scenes(parser.parse_args(["--heldout"])) == list(HELDOUT_SCENES)
+    assert chosen_scenes(parser.parse_args(["--scenes", "door_frame"])) == ["door_frame"]
+    assert run(parser.parse_args(["--heldout", "--scenes", "door_frame"])) == 2

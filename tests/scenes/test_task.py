@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from touchpath.scenes.catalog import GENERALIZATION_SCENES, PAPER_SCENES
+from touchpath.scenes.catalog import GENERALIZATION_SCENES, HELDOUT_SCENES, PAPER_SCENES
 from touchpath.scenes.shapes import hollow_cone_staves
 from touchpath.scenes.task import (
     SCENES_DIR,
@@ -37,12 +37,13 @@ def _write(tmp_path: Path, data: dict) -> Path:
     return path
 
 
-def test_list_scenes_names_the_paper_and_the_generalization_scenes():
-    """list_scenes names exactly the three tasks of Fig. 7 and the generalization scenes; only
-    the paper's tasks carry the paper's figures."""
+def test_list_scenes_names_the_paper_the_generalization_and_the_heldout_scenes():
+    """list_scenes names exactly the three tasks of Fig. 7, the generalization scenes and the
+    held-out ones, three disjoint groups; only the paper's tasks carry the paper's figures."""
     assert set(PAPER) == set(PAPER_SCENES)
     assert not set(PAPER_SCENES) & set(GENERALIZATION_SCENES)
-    assert list_scenes() == sorted(PAPER_SCENES + GENERALIZATION_SCENES)
+    assert not set(HELDOUT_SCENES) & set(PAPER_SCENES + GENERALIZATION_SCENES)
+    assert list_scenes() == sorted(PAPER_SCENES + GENERALIZATION_SCENES + HELDOUT_SCENES)
     assert [n for n in list_scenes() if load_task(n).paper is not None] == sorted(PAPER_SCENES)
 
 
@@ -62,7 +63,7 @@ def test_every_task_file_loads_and_matches_the_paper(name):
     assert task.clearing_control_points is not None
 
 
-@pytest.mark.parametrize("name", GENERALIZATION_SCENES)
+@pytest.mark.parametrize("name", GENERALIZATION_SCENES + HELDOUT_SCENES)
 def test_generalization_task_files_follow_the_benchmark_rules(name):
     """Each generalization scene: the "auto" preset without overrides, 2 N, 0.1-0.2 m/s, 20
     attempts, a noise level and an obstacle jitter of a few mm, a clearing path, an IK seed,

@@ -1,6 +1,7 @@
 """`touchpath bench generalize`: the method on our own task scenes, the ones it was not shown
-(``touchpath.scenes.catalog.GENERALIZATION_SCENES``, described in scenes/README.md), over the real
-two-process system like `touchpath bench paper`.
+(``touchpath.scenes.catalog.GENERALIZATION_SCENES``, described in scenes/README.md; with
+``--heldout`` the ``HELDOUT_SCENES`` instead), over the real two-process system like `touchpath
+bench paper`.
 
 For each scene a cell is started with that scene (simulator server + planner service,
 ``touchpath.cli.services.start_cell``), and every trial is a `touchpath run` subprocess whose JSON
@@ -36,7 +37,7 @@ from typing import Any
 from touchpath.cli.demo import wait_for_cell
 from touchpath.cli.services import start_cell, stop_all, touchpath_argv
 from touchpath.protocol.session import free_loopback_port
-from touchpath.scenes.catalog import GENERALIZATION_SCENES
+from touchpath.scenes.catalog import GENERALIZATION_SCENES, HELDOUT_SCENES
 from touchpath.scenes.task import TaskError, load_task
 
 RUN_TIMEOUT_S = 1800.0
@@ -53,9 +54,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--scenes",
         nargs="+",
-        default=list(GENERALIZATION_SCENES),
+        default=None,
         metavar="SCENE",
         help="scenes to run (default: all generalization scenes)",
+    )
+    parser.add_argument(
+        "--heldout",
+        action="store_true",
+        help="run the held-out scenes (written from the docs after the method was fixed)",
     )
     parser.add_argument("--out", type=Path, default=None, help="write results, raw runs, logs")
 
@@ -172,8 +178,20 @@ def _run_scene(
     return runs[:seeds], runs[seeds:]
 
 
+def chosen_scenes(args: argparse.Namespace) -> list[str]:
+    """The scenes the flags name: ``--scenes``, else the held-out or the generalization
+    scenes of the catalogue, in its order."""
+    if args.scenes:
+        return list(args.scenes)
+    return list(HELDOUT_SCENES if args.heldout else GENERALIZATION_SCENES)
+
+
 def run(args: argparse.Namespace) -> int:
     """Run every scene's trials, print the result (and write it with --out)."""
+    if args.scenes and args.heldout:
+        print("touchpath bench generalize: give --scenes or --heldout, not both", file=sys.stderr)
+        return 2
+    args.scenes = chosen_scenes(args)
     try:
         sigma = {name: load_task(name).noise_sigma for name in args.scenes}
     except TaskError as exc:

@@ -3,14 +3,18 @@
 The paper's tasks (Fig. 7) carry the paper's figures (``TaskSpec.paper``) and a Table 1 preset
 named after them; the generalization scenes (``scenes/README.md``, "Generalization scenes") are
 our own cells for ``touchpath bench generalize``: no paper figures, the ``"auto"`` preset.
-Together they are every folder :func:`touchpath.scenes.task.list_scenes` finds (a test checks).
+The held-out scenes were written later, from the documentation alone, by an author who never saw
+the planner, and were added after the method they test was fixed (``scenes/README.md``,
+"Held-out scenes"): the same rules as the generalization scenes, run by ``touchpath bench
+generalize --heldout``. Together the three groups are every folder
+:func:`touchpath.scenes.task.list_scenes` finds (a test checks).
 
 Only the standard library here: importing the catalogue loads no task file.
 """
 
 from __future__ import annotations
 
-__all__ = ["GENERALIZATION_SCENES", "PAPER_SCENES"]
+__all__ = ["GENERALIZATION_SCENES", "HELDOUT_SCENES", "PAPER_SCENES"]
 
 PAPER_SCENES: tuple[str, ...] = ("part_box_unloading", "yarn_cone_removal", "part_extraction")
 """The paper's three tasks, in the order of its Fig. 7 and Tables 2 and 3."""
@@ -27,3 +31,6 @@ GENERALIZATION_SCENES: tuple[str, ...] = (
     "over_clamp",
 )
 """Our own task scenes, not from the paper, in the order of ``scenes/README.md``."""
+
+HELDOUT_SCENES: tuple[str, ...] = ("pin_pocket", "under_hood", "door_frame")
+"""Scenes written from the docs alone after the method was fixed (session 5), never tuned for."""

@@ -1,10 +1,10 @@
 """Task files: ``scenes/src/touchpath/scenes/<name>/task.json`` read into a validated
 :class:`TaskSpec`.
 
-A task is one of the paper's scenes (Fig. 7) or one of our generalization scenes
-(``touchpath.scenes.catalog``) with everything the planner and the executor need to run it: the
-taught control points, the parameter preset name, the contact threshold, the held object and how the
-scene varies between trials. The format is decided in
+A task is one of the paper's scenes (Fig. 7), one of our generalization or held-out scenes
+(``touchpath.scenes.catalog``) or any task folder, with everything the planner and the executor
+need to run it: the taught control points, the parameter preset name, the contact threshold,
+the held object and how the scene varies between trials. The format is decided in
 ``docs/conventions.md``; the fields below add what the simulator needs.
 
 Frames and units: every position is in the robot ``base`` frame (z up), in metres; a pose is
@@ -18,9 +18,8 @@ import ``scenes`` without MuJoCo or SciPy.
 Use::
 
     from touchpath.scenes.task import load_task, list_scenes, scene_xml_path
-    task = load_task("part_extraction")          # or a path to a task.json
-    xml = scene_xml_path(task)                   #
-    scenes/src/touchpath/scenes/part_extraction/scene.xml
+    task = load_task("part_extraction")  # or a task folder, or a path to a task.json
+    xml = scene_xml_path(task)  # .../scenes/part_extraction/scene.xml
 """
 
 from __future__ import annotations

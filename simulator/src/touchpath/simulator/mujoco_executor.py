@@ -7,8 +7,9 @@ Behaviour (docs/conventions.md, "Executor behaviour every backend shares"):
   (:class:`Workspace`), a TCP speed or rotation rate over the limit, a sample unreachable by
   IK (or a branch flip), a joint speed over its limit. A rejected trajectory moves no joint.
 * Then the scene is reset (the cart parked again, each attempt meets the same scene) and the
-  arm placed at the IK solution of the first pose (seeded from the task's home joints, so the
-  same path always takes the same branch): in simulation the arm starts every attempt
+  arm placed at the IK solution of the first pose (seeded from the task's
+  ``ik_seed_joints_rad``, so the same path always takes the same branch; the class docstring
+  says what happens when IK from the seed fails): in simulation the arm starts every attempt
   exactly at the start pose.
 * The path is followed at 1 kHz; ``should_stop()`` is polled every tick. When ``|f|`` exceeds
   the trajectory's threshold the arm stops and the contact (pose relative to R_ref as a
