@@ -100,3 +100,26 @@ def test_heldout_runs_the_heldout_scenes_and_scenes_picks_any():
     assert chosen_scenes(parser.parse_args(["--heldout"])) == list(HELDOUT_SCENES)
     assert chosen_scenes(parser.parse_args(["--scenes", "door_frame"])) == ["door_frame"]
     assert run(parser.parse_args(["--heldout", "--scenes", "door_frame"])) == 2
+
+
+def test_a_scene_given_by_path_keeps_its_logs_under_the_output_folder(tmp_path, monkeypatch):
+    """A scene named by an absolute folder path logs to OUT/logs/<task name>, not into the
+    scene's own folder (a path joined to OUT would replace it)."""
+    import touchpath.bench.generalize as gen
+    from touchpath.scenes.task import scene_xml_path
+
+    folder = scene_xml_path("door_frame").parent.resolve()
+    seen = {}
+
+    class StartedError(Exception):
+        pass
+
+    def fake_start_cell(**kwargs):
+        seen.update(kwargs)
+        raise StartedError
+
+    monkeypatch.setattr(gen, "start_cell", fake_start_cell)
+    with pytest.raises(StartedError):
+        gen._run_scene(str(folder), 1, None, tmp_path)
+    assert seen["log_dir"] == tmp_path / "logs" / "door_frame"
+    assert seen["scene"] == str(folder)

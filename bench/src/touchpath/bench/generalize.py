@@ -154,9 +154,12 @@ def _run_scene(
     scene: str, seeds: int, noise: float | None, out: Path
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     """Start a cell with ``scene``, run its trials, stop it: (noise-free runs, noisy runs)."""
-    attempts = load_task(scene).max_attempts
+    task = load_task(scene)
     port, cell = free_loopback_port(), "generalize"
-    logs = out / "logs" / scene
+    # By the task's name: a scene given as a path (absolute or not) must not put the logs
+    # into its own folder.
+    logs = out / "logs" / task.name
+    attempts = task.max_attempts
     print(f"bench generalize: {scene} (logs in {logs})", file=sys.stderr, flush=True)
     services = start_cell(
         scene=scene, cell=cell, port=port, store=out / "touchpath.sqlite3", log_dir=logs
