@@ -36,12 +36,17 @@ def test_the_first_step_is_a_quarter_and_each_repeat_doubles_it_up_to_the_full_w
 
 
 def test_a_contact_pushing_another_way_does_not_lengthen_the_step() -> None:
-    """Forces more than about 37 degrees apart (or a moment-only contact) count as a new
-    obstacle, not a repeat; repeats anywhere in the history count."""
+    """Forces within about 37 degrees count as a repeat, forces further apart as a new
+    obstacle; a moment-only contact is never a repeat and breaks the sequence; repeats anywhere
+    in the history count."""
     tilted = [-10.0 * np.cos(0.7), 10.0 * np.sin(0.7), 0.0]  # 40 degrees off PUSH_BACK
+    near = [-10.0 * np.cos(0.5), 10.0 * np.sin(0.5), 0.0]  # 29 degrees off: a repeat
+    assert step_scale([_contact(PUSH_BACK), _contact(near)]) == 0.5
     assert step_scale([_contact(PUSH_BACK), _contact(tilted)]) == 0.25
     assert step_scale([_contact(PUSH_BACK), _contact(PUSH_UP)]) == 0.25
-    assert step_scale([_contact([0, 0, 0]), _contact([0, 0, 0])]) == 0.25
+    moment_only = Contact([0.3, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 1.0])
+    assert step_scale([moment_only, moment_only]) == 0.25
+    assert step_scale([_contact(PUSH_BACK), moment_only, _contact(PUSH_BACK)]) == 0.25
     history = [_contact(PUSH_BACK), _contact(PUSH_BACK), _contact(PUSH_UP)]
     assert step_scale(history) == 0.5
 
@@ -50,12 +55,14 @@ def test_the_scale_shortens_the_widths_and_keeps_their_clips() -> None:
     """auto_params(L, scale=s) takes s times the diameter's length in every width, the lower
     clips still hold, the lever threshold keeps the object's own size, and a scale outside
     (0, 1] is refused."""
-    full, quarter = auto_params(0.4), auto_params(0.4, scale=0.25)
-    assert quarter.sigma_p == pytest.approx(0.35 * 0.2)
-    assert quarter.d_r == pytest.approx(0.2)
-    assert quarter.gamma_p == quarter.beta_p == 0.10 == full.gamma_p
+    full, half = auto_params(0.1), auto_params(0.1, scale=0.5)  # D = 0.2 m, then 0.1 m
+    assert (full.sigma_p, full.gamma_p, full.b_p, full.d_r) == pytest.approx((0.07, 0.1, 0.08, 0.2))
+    assert (half.sigma_p, half.gamma_p, half.b_p, half.d_r) == pytest.approx(
+        (0.035, 0.05, 0.04, 0.1)
+    )
+    assert half.beta_p == half.gamma_p
     assert auto_params(0.02, scale=0.25).sigma_p == 0.03  # the lower clip
-    assert quarter.min_lever_m == full.min_lever_m == 0.1
+    assert half.min_lever_m == full.min_lever_m == pytest.approx(0.025)
     for bad in (0.0, -0.5, 1.5, float("nan")):
         with pytest.raises(PlannerError, match="scale"):
             auto_params(0.4, scale=bad)
@@ -73,6 +80,18 @@ def test_a_short_step_moves_the_path_along_the_force_less_far_than_the_full_one(
         assert abs(moved[0]) < 0.01 and abs(moved[1]) < 0.01
         lift[scale] = moved[2]
     assert 0.02 < lift[0.25] < 0.5 * lift[1.0]
+
+
+def test_an_overridden_width_keeps_its_value_while_the_others_follow_the_schedule() -> None:
+    """A task's override of sigma_p holds at the short first step; gamma_p and d_r shrink."""
+    task = load_task("part_extraction").model_copy(
+        update={"params": "auto", "param_overrides": {"sigma_p": 0.12}}
+    )
+    derive = contact_params(task)
+    assert derive is not None
+    short, full = derive([_contact(PUSH_BACK)]), derive([_contact(PUSH_BACK)] * 3)
+    assert short.sigma_p == full.sigma_p == 0.12
+    assert short.d_r < full.d_r and short.gamma_p <= full.gamma_p
 
 
 def test_an_auto_task_with_a_held_object_follows_the_step_schedule() -> None:

@@ -65,12 +65,14 @@ def test_every_task_file_loads_and_matches_the_paper(name):
 
 @pytest.mark.parametrize("name", GENERALIZATION_SCENES + HELDOUT_SCENES)
 def test_generalization_task_files_follow_the_benchmark_rules(name):
-    """Each generalization scene: the "auto" preset without overrides, 2 N, 0.1-0.2 m/s, 20
+    """Each generalization and held-out scene: the "auto" preset without overrides, a held
+    object (the preset's widths and step schedule come from it), 2 N, 0.1-0.2 m/s, 20
     attempts, a noise level and an obstacle jitter of a few mm, a clearing path, an IK seed,
     and no paper figures."""
     task = load_task(name)
     assert task.name == name and task.paper is None
     assert task.params == "auto" and task.param_overrides == {}
+    assert task.held_object
     assert task.contact_force_threshold_n == 2.0
     assert 0.1 <= task.tcp_speed_m_s <= 0.2
     assert task.max_attempts == 20

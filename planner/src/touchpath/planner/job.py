@@ -71,7 +71,9 @@ def validate_request(request: JobRequest) -> TaskSpec:
 
 
 def task_params(task: TaskSpec) -> MethodParams:
-    """The task's preset with its overrides applied; ``auto`` sized by its held object."""
+    """The task's preset with its overrides applied; ``auto`` sized by its held object, at the
+    full widths (validation and the optimiser's choice; an ``auto`` task's corrections take
+    their parameters from :func:`contact_params`)."""
     try:
         if task.params == AUTO:
             return auto_params(held_size_m(task), **dict(task.param_overrides))

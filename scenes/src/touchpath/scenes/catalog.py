@@ -1,4 +1,4 @@
-"""Which shipped scenes are which: the paper's three tasks and our generalization scenes.
+"""Which shipped scenes are which: the paper's three tasks, our generalization and held-out scenes.
 
 The paper's tasks (Fig. 7) carry the paper's figures (``TaskSpec.paper``) and a Table 1 preset
 named after them; the generalization scenes (``scenes/README.md``, "Generalization scenes") are
