@@ -23,6 +23,7 @@ from touchpath.method.guards import (
     avoid_row,
     floor_row,
     guard_penalty,
+    local_floor_row,
     no_guards,
     reach_row,
 )
@@ -72,6 +73,10 @@ def _random_guards(rng: np.random.Generator, poses: Array) -> Array:
     z_lo, z_hi = poses[:, 2].min(), poses[:, 2].max()
     for _ in range(2):
         rows.append(floor_row(rng.uniform(z_lo, z_hi), rng.uniform(1.0, 1e3)))
+    for _ in range(2):
+        centre = poses[rng.integers(len(poses)), :3]
+        radius = float(rng.uniform(0.1, 0.3))
+        rows.append(local_floor_row(centre, radius, float(centre[2]) + 0.05, rng.uniform(1.0, 1e3)))
     return np.vstack(rows)
 
 
@@ -83,8 +88,8 @@ def _squared_distance(poses: Array, row: Array) -> Array:
 
 @pytest.mark.parametrize("seed", range(10))
 def test_compiled_guard_penalty_equals_the_numpy_reference(seed: int) -> None:
-    """guard_total over random poses and random avoid/reach/floor rows equals guard_penalty
-    to 1e-12 relative, with each kind of row contributing."""
+    """guard_total over random poses and random avoid/reach/floor/local-floor rows equals
+    guard_penalty to 1e-12 relative, with each kind of row contributing."""
     rng = np.random.default_rng(seed)
     poses = rng.normal([0.4, 0.0, 0.3, 0, 0, 0], [0.1, 0.1, 0.1, 0.5, 0.5, 0.5], (101, 6))
     G = _random_guards(rng, poses)

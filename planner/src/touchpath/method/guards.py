@@ -8,7 +8,9 @@ guard_total``), so the optimiser sees it at no Python cost:
   ``d^2 = |p - p_a|^2 / r_p^2 + |r - r_a|^2 / r_o^2 < 1`` (positions m, rotation vectors rad,
   base frame / relative to R_ref as the path's poses);
 * **reach**: ``w`` times the distance (m) an evaluation pose lies beyond a sphere;
-* **floor**: ``w`` times the depth (m) an evaluation pose lies below a height.
+* **floor**: ``w`` times the depth (m) an evaluation pose lies below a height;
+* **local floor**: the same, only for evaluation poses within a radius of a point (the
+  departure floor near the start, docs/method.md section 14).
 
 Every guard is zero where the path keeps clear of it, so a correction whose optimum clears
 them all is exactly the paper's. :func:`guard_penalty` is the NumPy reference of the same sum.
@@ -16,14 +18,22 @@ them all is exactly the paper's. :func:`guard_penalty` is the NumPy reference of
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
+from touchpath.method.contact import Contact
 from touchpath.method.errors import PlannerError
-from touchpath.method.jit_layout import _G_COLS, GUARD_AVOID, GUARD_FLOOR, GUARD_REACH
+from touchpath.method.jit_layout import (
+    _G_COLS,
+    GUARD_AVOID,
+    GUARD_FLOOR,
+    GUARD_LOCAL_FLOOR,
+    GUARD_REACH,
+)
 
 Array = NDArray[np.float64]
 
@@ -33,8 +43,11 @@ __all__ = [
     "GUARD_COLS",
     "AvoidSet",
     "avoid_row",
+    "departure_floor",
+    "departure_floor_row",
     "floor_row",
     "guard_penalty",
+    "local_floor_row",
     "no_guards",
     "reach_row",
 ]
@@ -77,6 +90,44 @@ def reach_row(center: Array, radius_m: float, weight: float) -> Array:
     return row
 
 
+DEPARTURE_MARGIN_M = 0.005
+"""How far (m) below the taught path's lowest point near the start the departure floor lies."""
+DEPARTURE_WEIGHT = 1.0e3
+"""Departure floor penalty per metre below it per evaluation pose (as the workspace's)."""
+
+
+def departure_floor_row(X_init: Array, radius_m: float) -> Array:
+    """The departure floor (docs/method.md section 14): a local floor row keeping evaluation
+    poses within ``radius_m`` (m) of the start at or above the lowest point the taught path
+    X_init (N, 6) has within that radius, less DEPARTURE_MARGIN_M (base frame z)."""
+    from touchpath.method.spline import evaluate
+
+    if not (np.isfinite(radius_m) and radius_m > 0):
+        raise PlannerError(f"the departure floor's radius must be > 0 m, got {radius_m}")
+    P = evaluate(np.asarray(X_init, dtype=float), 201)[:, :3]
+    near = np.linalg.norm(P - P[0], axis=1) < radius_m
+    z_min = float(P[near, 2].min()) - DEPARTURE_MARGIN_M
+    return local_floor_row(P[0], radius_m, z_min, DEPARTURE_WEIGHT)
+
+
+PUSHED_DOWN_COS = 0.7
+"""A contact "pushes the object down" when its force points within about 45 degrees of -z."""
+
+
+def departure_floor(X_init: Array, contacts: Sequence[Contact], radius_m: float) -> Array:
+    """The departure floor's guard rows (0 or 1, docs/method.md section 14): the row of
+    :func:`departure_floor_row`, unless a contact within ``radius_m`` (m) of the start has
+    pushed the object down (force within about 45 degrees of -z, base frame): there the cell
+    itself says the path must go lower, and the floor gives way."""
+    start = np.asarray(X_init, dtype=float)[0, :3]
+    for c in contacts:
+        f = float(np.linalg.norm(c.force))
+        near = float(np.linalg.norm(c.position - start)) < radius_m
+        if near and f > 1e-9 and float(c.force[2]) < -PUSHED_DOWN_COS * f:
+            return no_guards()
+    return departure_floor_row(X_init, radius_m)[None, :]
+
+
 def floor_row(z_min_m: float, weight: float) -> Array:
     """Guard row keeping evaluation poses at or above ``z_min_m`` (m)."""
     row = np.zeros(GUARD_COLS)
@@ -98,9 +149,22 @@ def guard_penalty(poses: Array, G: Array) -> float:
         elif kind == GUARD_REACH:
             out = np.linalg.norm(poses[:, :3] - row[1:4], axis=1) - row[4]
             total += float(np.sum(w * np.maximum(out, 0.0)))
+        elif kind == GUARD_LOCAL_FLOOR:
+            near = np.sum((poses[:, :3] - row[1:4]) ** 2, axis=1) < row[4] ** 2
+            total += float(np.sum(w * np.where(near, np.maximum(row[5] - poses[:, 2], 0.0), 0.0)))
         else:
             total += float(np.sum(w * np.maximum(row[3] - poses[:, 2], 0.0)))
     return total
+
+
+def local_floor_row(center: Array, radius_m: float, z_min_m: float, weight: float) -> Array:
+    """Guard row keeping evaluation poses within ``radius_m`` of ``center`` (3,) m at or above
+    height ``z_min_m`` (m, base frame)."""
+    row = np.zeros(GUARD_COLS)
+    row[0] = GUARD_LOCAL_FLOOR
+    row[1:4] = np.asarray(center, dtype=float)
+    row[4], row[5], row[9] = radius_m, z_min_m, weight
+    return row
 
 
 @dataclass

@@ -42,6 +42,7 @@ from touchpath.method.replan import (
     _replan,
     method_explores,
 )
+from touchpath.method.turn_sense import KEEP, HeldShape, turn_verdict
 
 Array = NDArray[np.float64]
 Status = Literal["running", "reached", "gave_up", "failed"]
@@ -145,6 +146,9 @@ class LoopState:
     method: str = "proposed"
     avoid: AvoidSet = field(default_factory=AvoidSet)
     axis_modes: list[int] = field(default_factory=list)
+    turn_verdicts: list[int] = field(default_factory=list)
+    """Per contact, the held object's shape's verdict on its turn (touchpath.method.turn_sense:
+    0 keep, 1 reverse, -1 drop); 0 without a shape."""
     replans: int = 0
     reason: str = ""
     """Why the run failed, when it did."""
@@ -156,6 +160,7 @@ class LoopState:
     def __post_init__(self) -> None:
         # One axis mode per contact (states built or stored before exploration have none).
         self.axis_modes += [0] * (len(self.contacts) - len(self.axis_modes))
+        self.turn_verdicts += [KEEP] * (len(self.contacts) - len(self.turn_verdicts))
 
     @classmethod
     def start(cls, X_init: Array, method: str = "proposed") -> LoopState:
@@ -190,6 +195,8 @@ class LoopState:
             "method": self.method,
             "avoid": self.avoid.to_list(),
             "axis_modes": self.axis_modes + [0] * (len(self.contacts) - len(self.axis_modes)),
+            "turn_verdicts": self.turn_verdicts
+            + [KEEP] * (len(self.contacts) - len(self.turn_verdicts)),
             "replans": self.replans,
             "reason": self.reason,
             "X_moved": None if self.X_moved is None else self.X_moved.tolist(),
@@ -213,6 +220,7 @@ class LoopState:
             method=data["method"],
             avoid=AvoidSet.from_list(data.get("avoid")),
             axis_modes=modes,
+            turn_verdicts=[int(v) for v in data.get("turn_verdicts", [])],
             replans=int(data.get("replans", 0)),
             reason=str(data.get("reason", "")),
             X_moved=None if moved is None else np.array(moved, dtype=float),
@@ -261,6 +269,7 @@ def run_correction_loop(
     max_replans: int = MAX_REPLANS,
     params_for: Callable[[list[Contact]], MethodParams] | None = None,
     checker: Checker | None = None,
+    shape: HeldShape | None = None,
 ) -> LoopResult:
     """Run (or resume, from ``state``) the loop until reached, failed or out of attempts.
 
@@ -273,7 +282,10 @@ def run_correction_loop(
     (:func:`touchpath.method.replan._replan`).
     ``params_for(contacts)``: parameters derived from the contact history (the ``auto``
     preset), else ``params`` throughout. ``checker``: the dry run to use instead of the
-    follower's ``check`` (e.g. the arm's kinematics, then the executor's).
+    follower's ``check`` (e.g. the arm's kinematics, then the executor's). ``shape``: the
+    held object's shape (the ``auto`` preset with a held object): each contact's turn is
+    judged by it (touchpath.method.turn_sense) and the path keeps a departure floor near the
+    start (touchpath.method.guards.departure_floor_row); None: neither (the paper's cost).
     """
     if max_attempts < 1:
         raise PlannerError(f"max_attempts must be >= 1, got {max_attempts}")
@@ -290,11 +302,11 @@ def run_correction_loop(
             if st.moved_attempts >= max_attempts:
                 st.status = "gave_up"
                 break
-            rec = _follow(st, follower, max_replans, replanned)
+            rec = _follow(st, follower, max_replans, replanned, shape)
             emit(LoopEvent("followed", st, rec))
             continue
         prm = params_for(st.contacts) if params_for is not None else params
-        rep = _replan(st, prm, ik, optimizer, checker, max_replans, replanned)
+        rep = _replan(st, prm, ik, optimizer, checker, max_replans, replanned, shape)
         rec = _last_moved(st)
         if rep is None:
             st.status = "failed"
@@ -314,7 +326,11 @@ def run_correction_loop(
 
 
 def _follow(
-    st: LoopState, follower: PathFollower, max_replans: int, replanned: Notify
+    st: LoopState,
+    follower: PathFollower,
+    max_replans: int,
+    replanned: Notify,
+    shape: HeldShape | None = None,
 ) -> AttemptRecord:
     """Follow ``st.X`` once and record it: reached, faulted, refused (re-plan, _on_refused)
     or stopped on a contact (recorded, its rotation explored or a point inserted where it
@@ -341,6 +357,8 @@ def _follow(
         st.X_moved, st.X_init_moved = st.X.copy(), st.X_init.copy()
         st.contacts.append(out.contact)
         st.axis_modes.append(st.axis_modes[-1] if st.axis_modes else 0)
+        # Judged once, on the path that met the contact, so a resumed run judges alike.
+        st.turn_verdicts.append(KEEP if shape is None else turn_verdict(st.X, out.contact, shape))
         if method_explores(st) and should_reverse(st.contacts, st.axis_modes):
             _next_mode(st, len(st.contacts) - 1, group=True)
         if (

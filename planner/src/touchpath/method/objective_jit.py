@@ -32,6 +32,7 @@ from touchpath.method.jit_layout import (
     _P_WO,
     _P_WP,
     GUARD_AVOID,
+    GUARD_LOCAL_FLOOR,
     GUARD_REACH,
 )
 from touchpath.method.pairs_jit import _fill_pose_rows, _fill_poses, _pair_full, _pair_position
@@ -141,7 +142,7 @@ def guard_total(nq: int, P: Array, G: Array) -> float:
     """Sum over the guards G (K, 10) and the evaluation poses P[0:6, :nq] of the penalties
     of touchpath.method.guards: an avoided pose, w (1 - d^2)^2 inside its ellipsoid (d^2 = |dp|^2 /
     r_p^2 + |dr|^2 / r_o^2 < 1); the reach sphere, w times the distance beyond it (m); the
-    floor, w times the depth below it (m)."""
+    floor, w times the depth below it (m); a local floor, the same within its radius."""
     total = 0.0
     for g in range(G.shape[0]):
         kind, w = G[g, _G_KIND], G[g, _G_W]
@@ -168,6 +169,16 @@ def guard_total(nq: int, P: Array, G: Array) -> float:
                 out = math.sqrt(dist) - G[g, _G_A + 3]
                 if out > 0.0:
                     total += w * out
+        elif kind == GUARD_LOCAL_FLOOR:
+            r2 = G[g, _G_A + 3] * G[g, _G_A + 3]
+            for k in range(nq):
+                dist = 0.0
+                for j in range(3):
+                    d = P[j, k] - G[g, _G_A + j]
+                    dist += d * d
+                below = G[g, _G_A + 4] - P[2, k]
+                if dist < r2 and below > 0.0:
+                    total += w * below
         else:
             for k in range(nq):
                 below = G[g, _G_A + 2] - P[2, k]

@@ -29,8 +29,10 @@ from touchpath.method.explore import (
     rotation_change,
     segment_of,
 )
+from touchpath.method.guards import departure_floor
 from touchpath.method.optimizer import Optimizer
 from touchpath.method.params import MethodParams
+from touchpath.method.turn_sense import HeldShape, apply_verdicts
 
 if TYPE_CHECKING:
     from touchpath.method.loop import AttemptRecord, Checker, Infeasible, LoopState
@@ -124,6 +126,7 @@ def _replan(
     checker: Checker | None,
     max_replans: int,
     replanned: Notify,
+    shape: HeldShape | None = None,
 ) -> CorrectionReport | None:
     """Correct ``st.X`` against the contacts, then, while the executor would refuse the
     result, learn from the refusal and correct again (docs/method.md §9):
@@ -134,17 +137,24 @@ def _replan(
     3. the last two re-plans, if still needed, shorten the step instead: the path moved only
        half, then a quarter of the way from the path that last moved to the optimum.
 
-    Returns the report of the accepted path, or None (``st.reason`` says why) when
-    ``max_replans`` re-plans found nothing the executor accepts.
+    With the held object's ``shape``, every contact's turn follows its verdict
+    (touchpath.method.turn_sense) and the departure floor joins the guards (docs/method.md
+    sections 13-14). Returns the report of the accepted path, or None (``st.reason`` says
+    why) when ``max_replans`` re-plans found nothing the executor accepts.
     """
     base = st.X.copy()
     rec = _last_moved(st)
 
     def run_correct(insertion: bool = True) -> CorrectionReport:
         contacts = explored_contacts(st.contacts, st.axis_modes)
+        guards = st.avoid.array()
+        if shape is not None:
+            contacts = apply_verdicts(contacts, st.turn_verdicts)
+            floor = departure_floor(st.X_init, st.contacts, shape.size_m)
+            guards = np.vstack([guards, floor])
         return correct(
             base, st.X_init, contacts, params, st.method, ik, optimizer,
-            guards=st.avoid.array(), insertion=insertion,
+            guards=guards, insertion=insertion,
         )  # fmt: skip
 
     def candidate(n: int) -> CorrectionReport:

@@ -31,6 +31,7 @@ from touchpath.method.loop import Checker, Infeasible, LoopEvent, LoopState, run
 from touchpath.method.optimizer import make_optimizer
 from touchpath.method.params import AUTO, MethodParams, preset
 from touchpath.method.spline import path_length
+from touchpath.method.turn_sense import HeldShape, shape_of
 from touchpath.method.workspace import PLANNING_MARGIN_M, Workspace, WorkspaceGuard
 from touchpath.planner.remote import (
     ExecutorLink,
@@ -109,6 +110,17 @@ def contact_params(task: TaskSpec) -> Callable[[list[Contact]], MethodParams] | 
         return auto_params(held, scale=step_scale(contacts), **overrides)
 
     return stepped
+
+
+def held_shape(task: TaskSpec) -> HeldShape | None:
+    """The held object's shape for an ``auto`` task that gives one (its turns are judged by
+    it and its path keeps a departure floor, docs/method.md sections 13-14); None otherwise,
+    and for Table 1's presets (the paper's cost)."""
+    if task.params != AUTO or not task.held_object:
+        return None
+    return shape_of(
+        [(g.type, g.size, g.pos, g.quat_xyzw) for g in task.held_object], task.reference_quat_xyzw
+    )
 
 
 def job_noise(request: JobRequest, task: TaskSpec) -> float:
@@ -247,6 +259,7 @@ def run_job(ctx: JobContext) -> dict[str, Any] | None:
             optimizer=guard,
             params_for=contact_params(task),
             checker=checker,
+            shape=held_shape(task),
         )
     except RunStoppedError as exc:
         ctx.store.set_status(ctx.run_id, "interrupted")
