@@ -32,5 +32,14 @@ GENERALIZATION_SCENES: tuple[str, ...] = (
 )
 """Our own task scenes, not from the paper, in the order of ``scenes/README.md``."""
 
-HELDOUT_SCENES: tuple[str, ...] = ("pin_pocket", "under_hood", "door_frame")
-"""Scenes written from the docs alone after the method was fixed (session 5), never tuned for."""
+HELDOUT_SCENES: tuple[str, ...] = (
+    "pin_pocket",
+    "under_hood",
+    "door_frame",
+    "gear_over_rail",
+    "cartridge_out_of_rack",
+    "chip_tray_nozzle",
+)
+"""Scenes written from the docs alone by authors who never saw the planner: the first three in
+session 5 (their failures then shaped session 6's rules, docs/method.md sections 13-14), the
+last three in session 6, after those rules were fixed (scenes/README.md, "Held-out scenes")."""
