@@ -23,9 +23,19 @@ X_TAUGHT = np.array(
 
 
 def test_departure_floor_costs_the_taught_path_nothing() -> None:
-    """The taught path itself never lies below its own departure floor."""
+    """The taught path never lies below its own departure floor, also when it first dips
+    below its start within the radius (the floor sits under its lowest point there)."""
     row = departure_floor_row(X_TAUGHT, 0.15)
     assert guard_penalty(evaluate(X_TAUGHT, 101), row[None, :]) == 0.0
+    dipping = np.array(
+        [[0.30, 0.0, 0.35, 0, 0, 0], [0.36, 0.0, 0.30, 0, 0, 0], [0.60, 0.0, 0.40, 0, 0, 0]]
+    )
+    row = departure_floor_row(dipping, 0.15)
+    P = evaluate(dipping, 201)
+    near = np.linalg.norm(P[:, :3] - P[0, :3], axis=1) < 0.15
+    assert row[5] == pytest.approx(P[near, 2].min() - DEPARTURE_MARGIN_M)
+    assert row[5] < 0.30
+    assert guard_penalty(evaluate(dipping, 101), row[None, :]) == 0.0
 
 
 def test_departure_floor_penalises_a_path_that_dips_near_the_start_only() -> None:
@@ -65,5 +75,9 @@ def test_departure_floor_gives_way_when_the_cell_pushes_the_object_down_near_the
     assert departure_floor(X_TAUGHT, [support], 0.1).shape == (1, GUARD_COLS)
     roof = _contact([0.32, 0.0, 0.352], [0.5, 0.0, -6.0])
     assert departure_floor(X_TAUGHT, [support, roof], 0.1).shape == (0, GUARD_COLS)
+    for deg, kept in ((50.0, True), (40.0, False)):  # the give-way cone: about 45 degrees
+        a = np.radians(deg)
+        tilted = _contact([0.32, 0.0, 0.352], [6.0 * np.sin(a), 0.0, -6.0 * np.cos(a)])
+        assert (departure_floor(X_TAUGHT, [tilted], 0.1).shape[0] == 1) is kept
     far_roof = _contact([0.55, 0.0, 0.36], [0.0, 0.0, -6.0])
     assert departure_floor(X_TAUGHT, [support, far_roof], 0.1).shape == (1, GUARD_COLS)

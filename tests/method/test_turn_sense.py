@@ -10,7 +10,6 @@ from touchpath.method.turn_sense import (
     KEEP,
     REVERSE,
     apply_verdicts,
-    primitive_points,
     shape_of,
     turn_verdict,
 )
@@ -77,19 +76,58 @@ def test_apply_verdicts_negates_or_drops_moments_and_keeps_forces() -> None:
         np.testing.assert_array_equal(o.pose, c.pose)
 
 
-def test_primitive_points_span_each_primitive() -> None:
-    """A box's corners, a cylinder's rims along its z axis, a capsule's tips, a sphere's poles:
-    the bounding radius about the TCP comes out as the geometry's."""
-    box = primitive_points("box", [0.1, 0.2, 0.3], [0, 0, 0.1], IDENTITY)
-    assert len(box) == 8 and box[:, 2].max() == pytest.approx(0.4)
-    cyl = primitive_points("cylinder", [0.02, 0.08], [0, 0, 0], IDENTITY)
-    assert cyl[:, 2].max() == pytest.approx(0.08) and np.abs(cyl[:, 0]).max() == pytest.approx(0.02)
-    cap = primitive_points("capsule", [0.02, 0.08], [0, 0, 0], IDENTITY)
-    assert cap[:, 2].max() == pytest.approx(0.10)
-    sph = primitive_points("sphere", [0.05], [0, 0, 0], IDENTITY)
-    assert np.linalg.norm(sph, axis=1).max() == pytest.approx(0.05)
+def test_widths_are_exact_for_every_primitive_kind() -> None:
+    """A box's width along an axis is its full size; a cylinder's across its axis is its
+    diameter at any turn about that axis, along it its length; a capsule adds its caps; a
+    sphere is its diameter whichever way it is turned."""
+    from scipy.spatial.transform import Rotation
+
+    ex, ez = np.array([1.0, 0, 0]), np.array([0, 0, 1.0])
+    box = shape_of([("box", [0.1, 0.2, 0.3], [0, 0, 0.1], IDENTITY)], IDENTITY)
+    assert box.width(Rotation.identity(), ez) == pytest.approx(0.6)
+    assert box.size_m == pytest.approx(0.1 + float(np.linalg.norm([0.1, 0.2, 0.3])))
+    cyl = shape_of([("cylinder", [0.06, 0.015], [0, 0, 0], IDENTITY)], IDENTITY)
+    for a in np.linspace(0, 1.0, 7):  # turning a disc about its own axis changes nothing
+        R = Rotation.from_rotvec([0, 0, a])
+        assert cyl.width(R, ex) == pytest.approx(0.12)
+        assert cyl.width(R, ez) == pytest.approx(0.03)
+    cap = shape_of([("capsule", [0.02, 0.08], [0, 0, 0], IDENTITY)], IDENTITY)
+    assert cap.width(Rotation.identity(), ez) == pytest.approx(0.20)
+    sph = shape_of([("sphere", [0.05], [0.0, 0.0, 0.0], IDENTITY)], IDENTITY)
+    assert sph.width(Rotation.from_rotvec([0.3, -0.7, 1.1]), ex) == pytest.approx(0.10)
     with pytest.raises(ValueError):
         shape_of([], IDENTITY)
+
+
+def test_a_round_part_turned_about_its_own_axis_is_always_kept() -> None:
+    """A disc (gear) held flat and struck on its rim: a yaw about its own axis changes no
+    width, so its contacts keep the paper's turn whatever the travel direction."""
+    gear = shape_of([("cylinder", [0.06, 0.015], [0, 0, 0.02], IDENTITY)], IDENTITY)
+    for ang in np.linspace(0, np.pi, 9):
+        t = np.array([np.cos(ang), np.sin(ang), 0.0])
+        side = np.array([-t[1], t[0], 0.0])
+        X = np.vstack([[0.4, 0, 0.4] - 0.2 * t, [0.4, 0, 0.4], [0.4, 0, 0.4] + 0.2 * t])
+        X = np.hstack([X, np.zeros((3, 3))])
+        c = _contact_at(0.06 * side + 0.02 * t, -10.0 * t)
+        assert turn_verdict(X, c, gear) == KEEP
+
+
+def test_the_verdict_follows_the_contacts_orientation_and_r_ref() -> None:
+    """The slanted-bar case built with a non-identity R_ref (TCP x along base z) and the
+    contact's own rotation carrying the slant: still REVERSE; the frames compose as
+    Rot(r) R_ref."""
+    from scipy.spatial.transform import Rotation
+
+    a = 0.5
+    r_ref = Rotation.from_rotvec([0, -np.pi / 2, 0])  # TCP x -> base z, TCP z -> base x
+    bar_tcp = [("box", [0.025, 0.2, 0.02], [0, 0, 0], IDENTITY)]  # long along TCP y
+    shape = shape_of(bar_tcp, r_ref.as_quat())
+    slant = np.array([0.0, 0.0, -a])  # about base z: the leading (+y) end swings to +x
+    end = Rotation.from_rotvec(slant).apply([0.0, 0.2, 0.0])
+    f = np.array([-10.0, 0.0, 0.0])
+    c = Contact(np.r_[0.4, 0.0, 0.4, slant], np.r_[f, np.cross(end, f)])
+    assert end[0] > 0  # the end leads
+    assert turn_verdict(X_ALONG_X, c, shape) == REVERSE
 
 
 def test_loop_state_keeps_each_contacts_verdict_through_json() -> None:

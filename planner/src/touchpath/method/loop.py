@@ -42,7 +42,7 @@ from touchpath.method.replan import (
     _replan,
     method_explores,
 )
-from touchpath.method.turn_sense import KEEP, HeldShape, turn_verdict
+from touchpath.method.turn_sense import KEEP, HeldShape, apply_verdicts, turn_verdict
 
 Array = NDArray[np.float64]
 Status = Literal["running", "reached", "gave_up", "failed"]
@@ -285,11 +285,13 @@ def run_correction_loop(
     follower's ``check`` (e.g. the arm's kinematics, then the executor's). ``shape``: the
     held object's shape (the ``auto`` preset with a held object): each contact's turn is
     judged by it (touchpath.method.turn_sense) and the path keeps a departure floor near the
-    start (touchpath.method.guards.departure_floor_row); None: neither (the paper's cost).
+    start (touchpath.method.guards.departure_floor), measured on ``X_init`` as given (pass
+    the task's taught points when resuming too); None: neither (the paper's cost).
     """
     if max_attempts < 1:
         raise PlannerError(f"max_attempts must be >= 1, got {max_attempts}")
     st = state if state is not None else LoopState.start(X_init, method)
+    taught = np.array(X_init, dtype=float)  # the departure floor's, not grown by insertion
     emit = on_event if on_event is not None else (lambda _e: None)
     if checker is None:
         checker = getattr(follower, "check", None)
@@ -306,7 +308,7 @@ def run_correction_loop(
             emit(LoopEvent("followed", st, rec))
             continue
         prm = params_for(st.contacts) if params_for is not None else params
-        rep = _replan(st, prm, ik, optimizer, checker, max_replans, replanned, shape)
+        rep = _replan(st, prm, ik, optimizer, checker, max_replans, replanned, shape, taught)
         rec = _last_moved(st)
         if rep is None:
             st.status = "failed"
@@ -355,11 +357,17 @@ def _follow(
     else:
         previous = st.X_moved
         st.X_moved, st.X_init_moved = st.X.copy(), st.X_init.copy()
-        st.contacts.append(out.contact)
-        st.axis_modes.append(st.axis_modes[-1] if st.axis_modes else 0)
         # Judged once, on the path that met the contact, so a resumed run judges alike.
-        st.turn_verdicts.append(KEEP if shape is None else turn_verdict(st.X, out.contact, shape))
-        if method_explores(st) and should_reverse(st.contacts, st.axis_modes):
+        verdict = KEEP if shape is None else turn_verdict(st.X, out.contact, shape)
+        # A new contact starts in its predecessor's axis mode only under the same verdict: a
+        # mode learnt on a reversed (or dropped) axis means something else on another.
+        same = bool(st.turn_verdicts) and st.turn_verdicts[-1] == verdict
+        st.axis_modes.append(st.axis_modes[-1] if st.axis_modes and same else 0)
+        st.contacts.append(out.contact)
+        st.turn_verdicts.append(verdict)
+        if method_explores(st) and should_reverse(
+            apply_verdicts(st.contacts, st.turn_verdicts), st.axis_modes
+        ):
             _next_mode(st, len(st.contacts) - 1, group=True)
         if (
             previous is not None

@@ -16,6 +16,7 @@ from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import NDArray
 
 from touchpath.method.baseline import IK
 from touchpath.method.contact import Contact
@@ -32,10 +33,12 @@ from touchpath.method.explore import (
 from touchpath.method.guards import departure_floor
 from touchpath.method.optimizer import Optimizer
 from touchpath.method.params import MethodParams
-from touchpath.method.turn_sense import HeldShape, apply_verdicts
+from touchpath.method.turn_sense import DROP, HeldShape, apply_verdicts
 
 if TYPE_CHECKING:
     from touchpath.method.loop import AttemptRecord, Checker, Infeasible, LoopState
+
+Array = NDArray[np.float64]
 
 Notify = Callable[["AttemptRecord", str], None]
 """``replanned(record, detail)``: one re-plan made, for the record of the follow it follows."""
@@ -57,11 +60,17 @@ def _next_mode(st: LoopState, index: int, *, group: bool) -> bool:
     new = mode + 1
     st.axis_modes[index] = new
     if group:
+        seen = apply_verdicts(st.contacts, st.turn_verdicts)  # the moments the cost sees
         k = index - 1
-        while k >= 0 and st.axis_modes[k] == mode and _similar(st.contacts[k], st.contacts[k + 1]):
+        while k >= 0 and st.axis_modes[k] == mode and _similar(seen[k], seen[k + 1]):
             st.axis_modes[k] = new
             k -= 1
     return True
+
+
+def _latest_dropped(st: LoopState) -> bool:
+    """Whether the newest contact's turn was dropped (it has no axis left to explore)."""
+    return len(st.turn_verdicts) == len(st.contacts) and st.turn_verdicts[-1] == DROP
 
 
 def _similar(a: Contact, b: Contact) -> bool:
@@ -127,6 +136,7 @@ def _replan(
     max_replans: int,
     replanned: Notify,
     shape: HeldShape | None = None,
+    taught: Array | None = None,
 ) -> CorrectionReport | None:
     """Correct ``st.X`` against the contacts, then, while the executor would refuse the
     result, learn from the refusal and correct again (docs/method.md §9):
@@ -137,20 +147,23 @@ def _replan(
     3. the last two re-plans, if still needed, shorten the step instead: the path moved only
        half, then a quarter of the way from the path that last moved to the optimum.
 
-    With the held object's ``shape``, every contact's turn follows its verdict
-    (touchpath.method.turn_sense) and the departure floor joins the guards (docs/method.md
-    sections 13-14). Returns the report of the accepted path, or None (``st.reason`` says
-    why) when ``max_replans`` re-plans found nothing the executor accepts.
+    Every contact's turn follows its verdict (touchpath.method.turn_sense; all KEEP without
+    a shape), and with the held object's ``shape`` the departure floor, measured on the
+    ``taught`` points (else X_init), joins the guards (docs/method.md sections 13-14).
+    Returns the report of the accepted path, or None (``st.reason`` says why) when
+    ``max_replans`` re-plans found nothing the executor accepts.
     """
     base = st.X.copy()
     rec = _last_moved(st)
 
     def run_correct(insertion: bool = True) -> CorrectionReport:
-        contacts = explored_contacts(st.contacts, st.axis_modes)
+        # The verdict first: exploration then moves on from the axis the verdict left.
+        seen = apply_verdicts(st.contacts, st.turn_verdicts)
+        contacts = explored_contacts(seen, st.axis_modes)
         guards = st.avoid.array()
         if shape is not None:
-            contacts = apply_verdicts(contacts, st.turn_verdicts)
-            floor = departure_floor(st.X_init, st.contacts, shape.size_m)
+            taught_path = taught if taught is not None else st.X_init
+            floor = departure_floor(taught_path, st.contacts, shape.size_m)
             guards = np.vstack([guards, floor])
         return correct(
             base, st.X_init, contacts, params, st.method, ik, optimizer,
@@ -192,6 +205,7 @@ def _replan(
             turned
             and method_explores(st)
             and bool(st.contacts)
+            and not _latest_dropped(st)
             and _next_mode(st, len(st.contacts) - 1, group=False)
         )
         replanned(

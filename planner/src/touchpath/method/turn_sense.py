@@ -9,8 +9,9 @@ judged by the object's width along the side it touched, across the direction of 
 
 * the yielding turn does not widen it: keep the measured moment (the paper's rule);
 * it widens and the other sense narrows: turn the other way (the moment's axis reversed);
-* both senses widen (a box aligned with the way it moves, e.g. a crate through a door):
-  no turn (the contact keeps its force, loses its moment in the cost).
+* it widens and the other sense does not narrow it (a box aligned with the way it moves,
+  e.g. a crate through a door): no turn (the contact keeps its force, loses its moment in
+  the cost).
 
 The verdict is made once, when the contact is met, on the path that met it
 (:func:`turn_verdict`), and kept in the loop state with the contact.
@@ -25,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial.transform import Rotation
 
+from touchpath.method.auto_params import geom_extent_m
 from touchpath.method.contact import Contact
 from touchpath.method.spline import evaluate
 
@@ -35,8 +37,8 @@ __all__ = [
     "KEEP",
     "REVERSE",
     "HeldShape",
+    "Primitive",
     "apply_verdicts",
-    "primitive_points",
     "shape_of",
     "turn_verdict",
 ]
@@ -50,48 +52,52 @@ MIN_SIDE_M = 0.01
 """A touching point less than this (m) off the line of travel names no side."""
 
 
+class Primitive(NamedTuple):
+    """One primitive of the held object: MuJoCo ``kind`` and ``size`` (box half-sizes;
+    cylinder/capsule radius and half-length along its local z; sphere radius; m), its centre
+    ``pos`` (3,) and its axes ``axes`` (3, 3; columns the local x, y, z) in the TCP frame."""
+
+    kind: str
+    size: Array
+    pos: Array
+    axes: Array
+
+    def support(self, u: Array) -> float:
+        """The largest u . x (m) over the primitive's points x, with u (3,) a unit vector in
+        the TCP frame: exact for every kind."""
+        a = self.axes.T @ u  # u in the primitive's own axes
+        c = float(self.pos @ u)
+        s = self.size
+        if self.kind == "box":
+            return c + float(np.sum(np.abs(a) * s[:3]))
+        if self.kind == "cylinder":
+            return c + s[1] * abs(a[2]) + s[0] * float(np.sqrt(max(0.0, 1.0 - a[2] ** 2)))
+        if self.kind == "capsule":
+            return c + s[1] * abs(a[2]) + s[0]
+        return c + s[0]
+
+
 class HeldShape(NamedTuple):
-    """The held object as points (K, 3) in the TCP frame (m), and R_ref (quaternion xyzw):
-    a pose's base-frame rotation is Rot(r) R_ref."""
+    """The held object's primitives (TCP frame), R_ref (quaternion xyzw; a pose's base-frame
+    rotation is Rot(r) R_ref) and its bounding radius ``size_m`` about the TCP (m, section
+    10's L, ``auto_params.geom_extent_m``)."""
 
-    points_tcp: Array
+    primitives: tuple[Primitive, ...]
     reference_quat_xyzw: Array
+    size_m: float
 
-    @property
-    def size_m(self) -> float:
-        """Bounding radius (m) of the points about the TCP."""
-        return float(np.max(np.linalg.norm(self.points_tcp, axis=1)))
-
-
-def primitive_points(
-    kind: str, size: Sequence[float], pos: Sequence[float], quat_xyzw: Sequence[float]
-) -> Array:
-    """Points (K, 3) on the hull of one MuJoCo primitive in the TCP frame (m): a box's 8
-    corners; a cylinder's or capsule's 16 rim points (capsule: plus its cap tips); a
-    sphere's 6 poles."""
-    s = np.asarray(size, dtype=float)
-    if kind == "box":
-        local = np.array([[a, b, c] for a in (-1, 1) for b in (-1, 1) for c in (-1, 1)]) * s[:3]
-    elif kind in ("cylinder", "capsule"):
-        ang = np.linspace(0, 2 * np.pi, 8, endpoint=False)
-        ring = np.c_[s[0] * np.cos(ang), s[0] * np.sin(ang), np.zeros(8)]
-        axis = np.array([0.0, 0.0, s[1]])
-        local = np.vstack([ring + axis, ring - axis])
-        if kind == "capsule":
-            local = np.vstack([local, [[0, 0, s[1] + s[0]], [0, 0, -s[1] - s[0]]]])
-    else:
-        local = np.vstack([np.eye(3), -np.eye(3)]) * s[0]
-    return Rotation.from_quat(np.asarray(quat_xyzw, dtype=float)).apply(local) + np.asarray(pos)
+    def width(self, R: Rotation, u: Array) -> float:
+        """The object's extent (m) along the base-frame unit vector u (3,) when its TCP frame
+        has orientation R in base."""
+        u_tcp = R.inv().apply(u)
+        hi = max(p.support(u_tcp) for p in self.primitives)
+        lo = max(p.support(-u_tcp) for p in self.primitives)
+        return float(hi + lo)
 
 
 def _unit(v: Array) -> Array | None:
     n = float(np.linalg.norm(v))
     return v / n if n > 1e-9 else None
-
-
-def _width(points_base: Array, u: Array) -> float:
-    d = points_base @ u
-    return float(d.max() - d.min())
 
 
 def shape_of(
@@ -100,18 +106,28 @@ def shape_of(
 ) -> HeldShape:
     """The held object's :class:`HeldShape` from its primitives (kind, size, pos, quat_xyzw;
     MuJoCo sizes, TCP frame, m) and R_ref."""
-    pts = [primitive_points(*p) for p in primitives]
-    if not pts:
+    prims = tuple(
+        Primitive(
+            kind,
+            np.asarray(size, dtype=float),
+            np.asarray(pos, dtype=float),
+            Rotation.from_quat(np.asarray(quat, dtype=float)).as_matrix(),
+        )
+        for kind, size, pos, quat in primitives
+    )
+    if not prims:
         raise ValueError("a held shape needs at least one primitive")
-    return HeldShape(np.vstack(pts), np.asarray(reference_quat_xyzw, dtype=float))
+    size = max(geom_extent_m(p.kind, list(p.size), list(p.pos)) for p in prims)
+    return HeldShape(prims, np.asarray(reference_quat_xyzw, dtype=float), size)
 
 
 def turn_verdict(X: Array, contact: Contact, shape: HeldShape) -> int:
     """KEEP, REVERSE or DROP the turn ``contact`` asks for (module docstring), judged on the
     path X (N, 6) that met it: travel t is the path's direction at its sample nearest the
     contact; the side u is the direction, across t, from the TCP to the force's line of
-    action (f x n / |f|^2, m); the widths are the object's extent along u at the contact's
-    orientation and after a TURN_RAD turn either way about the moment's axis (base frame).
+    action (f x n / |f|^2, m); the widths are the object's exact extent along u (its
+    primitives' support functions) at the contact's orientation and after a TURN_RAD turn
+    either way about the moment's axis (base frame).
     KEEP without a moment or a force, or when the line of action passes within MIN_SIDE_M of
     the line of travel (no side to judge)."""
     f, n = np.array(contact.force, dtype=float), np.array(contact.moment, dtype=float)
@@ -130,9 +146,9 @@ def turn_verdict(X: Array, contact: Contact, shape: HeldShape) -> int:
     R0 = Rotation.from_rotvec(np.array(contact.rotvec)) * Rotation.from_quat(
         shape.reference_quat_xyzw
     )
-    w0 = _width(R0.apply(shape.points_tcp), u)
-    w_yield = _width((Rotation.from_rotvec(TURN_RAD * v) * R0).apply(shape.points_tcp), u)
-    w_other = _width((Rotation.from_rotvec(-TURN_RAD * v) * R0).apply(shape.points_tcp), u)
+    w0 = shape.width(R0, u)
+    w_yield = shape.width(Rotation.from_rotvec(TURN_RAD * v) * R0, u)
+    w_other = shape.width(Rotation.from_rotvec(-TURN_RAD * v) * R0, u)
     if w_yield <= w0 + WIDTH_EPS_M:
         return KEEP
     if w_other < w0 - WIDTH_EPS_M:
