@@ -32,10 +32,8 @@ class _CornerThenClear:
         return FollowOutcome(False, Contact(np.r_[0.4, 0.0, 0.42, 0, 0, 0], np.r_[f, n]), 0.2)
 
 
-def test_a_corner_contact_is_recorded_dropped_and_corrected_with_the_floor(monkeypatch) -> None:
-    """The crate's corner contact gets a DROP verdict in the state; the correction it causes
-    sees it without its moment but with its force, and with one local-floor guard row under
-    the taught start."""
+def _spy_on_correct(monkeypatch) -> list[tuple[list[Contact], np.ndarray]]:  # type: ignore[no-untyped-def]
+    """Record the contacts and guards every correction of the loop is given."""
     seen: list[tuple[list[Contact], np.ndarray]] = []
     real = replan.correct
 
@@ -44,6 +42,14 @@ def test_a_corner_contact_is_recorded_dropped_and_corrected_with_the_floor(monke
         return real(X, X_init, contacts, params, *args, guards=guards, **kw)
 
     monkeypatch.setattr(replan, "correct", spy)
+    return seen
+
+
+def test_a_corner_contact_is_recorded_dropped_and_corrected_with_the_floor(monkeypatch) -> None:
+    """The crate's corner contact gets a DROP verdict in the state; the correction it causes
+    sees it without its moment but with its force, and with one local-floor guard row under
+    the taught start."""
+    seen = _spy_on_correct(monkeypatch)
     crate = shape_of([("box", [0.07, 0.06, 0.05], [0, 0, 0], IDENTITY)], IDENTITY)
     result = run_correction_loop(
         X_TAUGHT, preset("part_extraction"), _CornerThenClear(), shape=crate, max_attempts=3
@@ -60,14 +66,7 @@ def test_a_corner_contact_is_recorded_dropped_and_corrected_with_the_floor(monke
 
 def test_without_a_shape_the_loop_keeps_the_papers_cost(monkeypatch) -> None:
     """No shape: the verdict is KEEP, the measured moment reaches the cost, and no floor row."""
-    seen: list[tuple[list[Contact], np.ndarray]] = []
-    real = replan.correct
-
-    def spy(X, X_init, contacts, params, *args, guards=None, **kw):  # type: ignore[no-untyped-def]
-        seen.append((list(contacts), np.asarray(guards)))
-        return real(X, X_init, contacts, params, *args, guards=guards, **kw)
-
-    monkeypatch.setattr(replan, "correct", spy)
+    seen = _spy_on_correct(monkeypatch)
     result = run_correction_loop(
         X_TAUGHT, preset("part_extraction"), _CornerThenClear(), max_attempts=3
     )
