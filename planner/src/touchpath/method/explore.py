@@ -43,6 +43,7 @@ __all__ = [
     "segment_of",
     "should_reverse",
     "turn_about",
+    "unit_or_none",
 ]
 
 MAX_MODE = 5
@@ -53,7 +54,8 @@ MIN_TURN_RAD = 0.2
 MOMENT_EPS = 1e-9
 
 
-def _unit(v: Array) -> Array | None:
+def unit_or_none(v: Array) -> Array | None:
+    """v / |v|, or None when |v| is below MOMENT_EPS (no direction)."""
     n = float(np.linalg.norm(v))
     return v / n if n > MOMENT_EPS else None
 
@@ -61,17 +63,17 @@ def _unit(v: Array) -> Array | None:
 def axis_for_mode(force: Array, moment: Array, mode: int) -> Array:
     """The unit axis (3,) the cost uses for a contact with ``force``/``moment`` (base frame)
     in axis ``mode`` (module docstring); the measured axis for mode 0."""
-    v = _unit(np.asarray(moment, dtype=float))
+    v = unit_or_none(np.asarray(moment, dtype=float))
     if v is None:
         return np.zeros(3)
     if mode <= 0:
         return v
     if mode == 1:
         return -v
-    e1 = _unit(np.cross(np.asarray(force, dtype=float), v))
+    e1 = unit_or_none(np.cross(np.asarray(force, dtype=float), v))
     if e1 is None:  # no force, or force along the moment: any perpendicular
         helper = np.array([1.0, 0.0, 0.0]) if abs(v[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        e1 = _unit(np.cross(helper, v))
+        e1 = unit_or_none(np.cross(helper, v))
         assert e1 is not None
     e2 = np.cross(v, e1)
     axes = {2: e1, 3: -e1, 4: e2, 5: -e2}
@@ -123,7 +125,7 @@ def should_reverse(contacts: Sequence[Contact], modes: Sequence[int], streak: in
         return False
     for k in range(len(contacts) - streak, len(contacts)):
         prev, new = contacts[k - 1], contacts[k]
-        v_prev, v_new = _unit(prev.moment), _unit(new.moment)
+        v_prev, v_new = unit_or_none(prev.moment), unit_or_none(new.moment)
         if v_prev is None or v_new is None or float(v_prev @ v_new) < SIMILAR_COS:
             return False
         mode = int(modes[k - 1]) if k - 1 < len(modes) else 0
@@ -151,7 +153,7 @@ def repeats_earlier(contacts: Sequence[Contact]) -> bool:
     if len(contacts) < 2:
         return False
     new, old = contacts[-1], contacts[-2]
-    f_new, f_old = _unit(new.force), _unit(old.force)
+    f_new, f_old = unit_or_none(new.force), unit_or_none(old.force)
     if f_new is None or f_old is None or float(f_old @ f_new) < REPEAT_COS:
         return False
     return float(np.linalg.norm(old.position - new.position)) < REPEAT_DISTANCE_M

@@ -172,6 +172,11 @@ class LoopState:
             raise PlannerError(f"unknown method {method!r}; valid: {list(METHODS)}")
         return cls(X=X_init.copy(), X_init=X_init.copy(), method=method)
 
+    def judged_contacts(self) -> list[Contact]:
+        """The contacts with their turn verdicts applied: the moments the cost and the
+        exploration rules see (touchpath.method.turn_sense.apply_verdicts)."""
+        return apply_verdicts(self.contacts, self.turn_verdicts)
+
     @property
     def corrections(self) -> int:
         """Optimisations performed so far."""
@@ -365,9 +370,7 @@ def _follow(
         st.axis_modes.append(st.axis_modes[-1] if st.axis_modes and same else 0)
         st.contacts.append(out.contact)
         st.turn_verdicts.append(verdict)
-        if method_explores(st) and should_reverse(
-            apply_verdicts(st.contacts, st.turn_verdicts), st.axis_modes
-        ):
+        if method_explores(st) and should_reverse(st.judged_contacts(), st.axis_modes):
             _next_mode(st, len(st.contacts) - 1, group=True)
         if (
             previous is not None

@@ -33,7 +33,7 @@ from touchpath.method.explore import (
 from touchpath.method.guards import departure_floor
 from touchpath.method.optimizer import Optimizer
 from touchpath.method.params import MethodParams
-from touchpath.method.turn_sense import DROP, HeldShape, apply_verdicts
+from touchpath.method.turn_sense import DROP, HeldShape
 
 if TYPE_CHECKING:
     from touchpath.method.loop import AttemptRecord, Checker, Infeasible, LoopState
@@ -60,7 +60,7 @@ def _next_mode(st: LoopState, index: int, *, group: bool) -> bool:
     new = mode + 1
     st.axis_modes[index] = new
     if group:
-        seen = apply_verdicts(st.contacts, st.turn_verdicts)  # the moments the cost sees
+        seen = st.judged_contacts()  # the moments the cost sees
         k = index - 1
         while k >= 0 and st.axis_modes[k] == mode and _similar(seen[k], seen[k + 1]):
             st.axis_modes[k] = new
@@ -158,8 +158,7 @@ def _replan(
 
     def run_correct(insertion: bool = True) -> CorrectionReport:
         # The verdict first: exploration then moves on from the axis the verdict left.
-        seen = apply_verdicts(st.contacts, st.turn_verdicts)
-        contacts = explored_contacts(seen, st.axis_modes)
+        contacts = explored_contacts(st.judged_contacts(), st.axis_modes)
         guards = st.avoid.array()
         if shape is not None:
             taught_path = taught if taught is not None else st.X_init

@@ -28,6 +28,7 @@ from scipy.spatial.transform import Rotation
 
 from touchpath.method.auto_params import geom_extent_m
 from touchpath.method.contact import Contact
+from touchpath.method.explore import MIN_TURN_RAD, unit_or_none
 from touchpath.method.spline import evaluate
 
 Array = NDArray[np.float64]
@@ -44,8 +45,8 @@ __all__ = [
 ]
 
 KEEP, REVERSE, DROP = 0, 1, -1
-TURN_RAD = 0.2
-"""The trial turn (rad) whose effect on the width is judged (explore.MIN_TURN_RAD)."""
+TURN_RAD = MIN_TURN_RAD
+"""The trial turn (rad) whose effect on the width is judged: what counts as a turn in section 9."""
 WIDTH_EPS_M = 0.002
 """Width changes below this (m) count as none."""
 MIN_SIDE_M = 0.01
@@ -95,11 +96,6 @@ class HeldShape(NamedTuple):
         return float(hi + lo)
 
 
-def _unit(v: Array) -> Array | None:
-    n = float(np.linalg.norm(v))
-    return v / n if n > 1e-9 else None
-
-
 def shape_of(
     primitives: Sequence[tuple[str, Sequence[float], Sequence[float], Sequence[float]]],
     reference_quat_xyzw: Sequence[float],
@@ -131,13 +127,13 @@ def turn_verdict(X: Array, contact: Contact, shape: HeldShape) -> int:
     KEEP without a moment or a force, or when the line of action passes within MIN_SIDE_M of
     the line of travel (no side to judge)."""
     f, n = np.array(contact.force, dtype=float), np.array(contact.moment, dtype=float)
-    v = _unit(n)
+    v = unit_or_none(n)
     nf2 = float(f @ f)
     if v is None or nf2 < 1e-12:
         return KEEP
     P = evaluate(np.asarray(X, dtype=float), 201)[:, :3]
     k = int(np.argmin(np.linalg.norm(P - contact.position, axis=1)))
-    t = _unit(P[min(k + 1, len(P) - 1)] - P[max(k - 1, 0)])
+    t = unit_or_none(P[min(k + 1, len(P) - 1)] - P[max(k - 1, 0)])
     r = np.cross(f, n) / nf2
     side = r if t is None else r - (r @ t) * t
     if float(np.linalg.norm(side)) < MIN_SIDE_M:
