@@ -124,9 +124,13 @@ class Client:
 
     def finish(self, timeout_s: float) -> tuple[int, dict | None]:
         """Wait for exit; returns (exit code, the JSON summary if one was printed)."""
-        out, _ = self.proc.communicate(timeout=timeout_s)
+        out, err = self.proc.communicate(timeout=timeout_s)
+        # The stderr reader may still be queueing the last lines when the process has exited,
+        # and communicate() reads the same pipe: keep what either of them got.
+        self._reader.join(timeout=10.0)
         while not self.lines.empty():
             self.seen.append(self.lines.get()[1])
+        self.seen.extend(line for line in (err or "").splitlines() if line)
         js = [ln for ln in out.splitlines() if ln.startswith("{")]
         return self.proc.returncode, (json.loads(js[-1]) if js else None)
 
