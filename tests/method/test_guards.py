@@ -21,6 +21,8 @@ from touchpath.method.guards import (
     GUARD_COLS,
     AvoidSet,
     avoid_row,
+    check_guards,
+    corridor_row,
     floor_row,
     guard_penalty,
     local_floor_row,
@@ -57,8 +59,8 @@ _STEP = np.tile([0.05] * 3 + [0.3] * 3, 2)  # a random step of the wall problem'
 
 
 def _random_guards(rng: np.random.Generator, poses: Array) -> Array:
-    """Avoid rows centred near some poses, reach spheres that some poses leave and floors
-    that some poses are below: every kind contributes."""
+    """Avoid rows centred near some poses, reach spheres that some poses leave, floors that
+    some poses are below and corridors that some poses leave: every kind contributes."""
     rows = []
     for _ in range(4):
         r_p, r_o = rng.uniform(0.03, 0.2), rng.uniform(0.1, 0.6)
@@ -77,6 +79,11 @@ def _random_guards(rng: np.random.Generator, poses: Array) -> Array:
         centre = poses[rng.integers(len(poses)), :3]
         radius = float(rng.uniform(0.1, 0.3))
         rows.append(local_floor_row(centre, radius, float(centre[2]) + 0.05, rng.uniform(1.0, 1e3)))
+    for _ in range(2):
+        centre = poses[rng.integers(len(poses)), :3] + rng.normal(0.0, 0.01, 3)
+        axis = rng.normal(0.0, 1.0, 3)
+        half, reach = float(rng.uniform(0.0, 0.02)), float(rng.uniform(0.05, 0.3))
+        rows.append(corridor_row(centre, axis, half, reach, rng.uniform(1.0, 1e3)))
     return np.vstack(rows)
 
 
@@ -221,6 +228,41 @@ def test_reach_and_floor_cost_their_weight_per_metre_outside() -> None:
     assert guard_penalty(inside, reach) == 0.0
     assert guard_penalty(below, floor) == pytest.approx(2.0, rel=1e-12)
     assert guard_penalty(inside, floor) == 0.0
+
+
+def test_corridor_costs_its_weight_per_metre_beyond_its_half_width_near_its_axis() -> None:
+    """On the axis line a pose 3 cm from the centre of a corridor 1 cm wide each side costs
+    0.02 w; within the half-width nothing; half its reach off the axis, 3/4 of that; beyond
+    its reach nothing, however far outside along the axis."""
+    row = corridor_row(np.array([0.4, 0.0, 0.3]), np.array([2.0, 0.0, 0.0]), 0.01, 0.2, 1e3)
+    G = row[None, :]
+    assert row[4:7] == pytest.approx([1.0, 0.0, 0.0])
+    on_axis = np.array([[0.43, 0.0, 0.3, 0, 0, 0]])
+    assert guard_penalty(on_axis, G) == pytest.approx(20.0, rel=1e-12)
+    assert guard_penalty(np.array([[0.391, 0.0, 0.3, 0, 0, 0]]), G) == 0.0
+    half_off = np.array([[0.37, 0.1, 0.3, 0, 0, 0]])
+    assert guard_penalty(half_off, G) == pytest.approx(20.0 * 0.75, rel=1e-12)
+    assert guard_penalty(np.array([[0.9, 0.2, 0.3, 0, 0, 0]]), G) == 0.0
+    compiled = guard_total(1, np.ascontiguousarray(half_off.T), G)
+    assert compiled == pytest.approx(15.0, rel=1e-12)
+    with pytest.raises(ValueError):
+        corridor_row(np.zeros(3), np.zeros(3), 0.01, 0.2, 1.0)
+    with pytest.raises(ValueError):
+        corridor_row(np.zeros(3), np.ones(3), -0.01, 0.2, 1.0)
+
+
+def test_guards_of_an_unknown_kind_are_refused_not_read_as_a_floor() -> None:
+    """A row whose kind is none of the known ones is an error in the NumPy reference and when
+    the compiled objective is built (it used to fall into the floor branch)."""
+    X, contacts = _wall_problem()
+    bad = floor_row(0.0, 1.0)
+    bad[0] = 9.0
+    with pytest.raises(ValueError, match="unknown guard kind"):
+        guard_penalty(np.zeros((1, 6)), bad[None, :])
+    with pytest.raises(ValueError, match="unknown guard kind"):
+        check_guards(bad[None, :])
+    with pytest.raises(ValueError, match="unknown guard kind"):
+        JitCost(X, contacts, PE, bad[None, :])
 
 
 def test_jit_cost_refuses_malformed_guards_and_with_guards_adds_rows() -> None:

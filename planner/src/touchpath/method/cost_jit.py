@@ -40,6 +40,7 @@ from numpy.typing import NDArray
 from touchpath.method.contact import Contact
 from touchpath.method.cost_kernel import WRENCH_EPS, PathCoordinates, rotvec_to_quat
 from touchpath.method.errors import PlannerError
+from touchpath.method.guards import check_guards
 from touchpath.method.jit_layout import (
     _BLOCK,
     _C_COLS,
@@ -133,9 +134,7 @@ class JitCost(PathCoordinates):
         self.bnd[_T_ROWS + nb : _T_ROWS + 2 * nb, _R_R2] = -1.0  # empty regions
         self.BT = np.ascontiguousarray(self.B.T)
         self.contacts = list(contacts)
-        G = np.zeros((0, _G_COLS)) if guards is None else np.asarray(guards, dtype=float)
-        if G.ndim != 2 or G.shape[1] != _G_COLS or not np.isfinite(G).all():
-            raise PlannerError(f"guards must be finite (K, {_G_COLS}), got {G.shape}")
+        G = np.zeros((0, _G_COLS)) if guards is None else check_guards(guards)
         self.G = np.ascontiguousarray(G)
         self.args = (
             self.X, self.BT, self.z_init, self.C, self.prm, self.scratch, self.bnd, self.G,

@@ -10,7 +10,11 @@ guard_total``), so the optimiser sees it at no Python cost:
 * **reach**: ``w`` times the distance (m) an evaluation pose lies beyond a sphere;
 * **floor**: ``w`` times the depth (m) an evaluation pose lies below a height;
 * **local floor**: the same, only for evaluation poses within a radius of a point (the
-  departure floor near the start, docs/method.md section 14).
+  departure floor near the start, docs/method.md section 14);
+* **corridor**: ``w (1 - rho^2 / R^2)`` times the distance (m) an evaluation pose lies
+  beyond a half-width ``h`` from a centre along a unit axis, for poses within ``R`` of the
+  axis line (``rho`` their distance from it): the passage between two opposed contacts
+  (docs/method.md section 15).
 
 Every guard is zero where the path keeps clear of it, so a correction whose optimum clears
 them all is exactly the paper's. :func:`guard_penalty` is the NumPy reference of the same sum.
@@ -30,7 +34,9 @@ from touchpath.method.errors import PlannerError
 from touchpath.method.jit_layout import (
     _G_COLS,
     GUARD_AVOID,
+    GUARD_CORRIDOR,
     GUARD_FLOOR,
+    GUARD_KINDS,
     GUARD_LOCAL_FLOOR,
     GUARD_REACH,
 )
@@ -43,6 +49,8 @@ __all__ = [
     "GUARD_COLS",
     "AvoidSet",
     "avoid_row",
+    "check_guards",
+    "corridor_row",
     "departure_floor",
     "departure_floor_row",
     "floor_row",
@@ -152,9 +160,49 @@ def guard_penalty(poses: Array, G: Array) -> float:
         elif kind == GUARD_LOCAL_FLOOR:
             near = np.sum((poses[:, :3] - row[1:4]) ** 2, axis=1) < row[4] ** 2
             total += float(np.sum(w * np.where(near, np.maximum(row[5] - poses[:, 2], 0.0), 0.0)))
-        else:
+        elif kind == GUARD_CORRIDOR:
+            d = poses[:, :3] - row[1:4]
+            along = d @ row[4:7]
+            rho2 = np.sum(d * d, axis=1) - along**2
+            out = np.maximum(np.abs(along) - row[8], 0.0)
+            window = np.where(rho2 < row[7] ** 2, 1.0 - rho2 / row[7] ** 2, 0.0)
+            total += float(np.sum(w * window * out))
+        elif kind == GUARD_FLOOR:
             total += float(np.sum(w * np.maximum(row[3] - poses[:, 2], 0.0)))
+        else:
+            raise PlannerError(f"unknown guard kind {kind}; valid: {list(GUARD_KINDS)}")
     return total
+
+
+def check_guards(G: Array) -> Array:
+    """``G`` as a (K, 10) float array, refused unless finite and of known kinds."""
+    G = np.asarray(G, dtype=float)
+    if G.ndim != 2 or G.shape[1] != GUARD_COLS or not np.isfinite(G).all():
+        raise PlannerError(f"guards must be finite (K, {GUARD_COLS}), got {G.shape}")
+    unknown = sorted(set(G[:, 0].tolist()) - set(GUARD_KINDS))
+    if unknown:
+        raise PlannerError(f"unknown guard kinds {unknown}; valid: {list(GUARD_KINDS)}")
+    return G
+
+
+def corridor_row(
+    center: Array, axis: Array, half_width_m: float, reach_m: float, weight: float
+) -> Array:
+    """Guard row keeping evaluation poses within ``half_width_m`` (m) of ``center`` (3,) m
+    along the unit ``axis`` (3,) (base frame), for poses within ``reach_m`` of the axis line
+    through ``center``, the weight falling as 1 - rho^2 / reach^2 with their distance rho."""
+    a = np.asarray(axis, dtype=float)
+    n = float(np.linalg.norm(a))
+    if not (np.isfinite(n) and n > 1e-9):
+        raise PlannerError(f"a corridor's axis must be a non-zero vector, got {axis}")
+    if not (half_width_m >= 0 and reach_m > 0 and weight > 0):
+        raise PlannerError("a corridor's half-width must be >= 0, its reach and weight > 0")
+    row = np.zeros(GUARD_COLS)
+    row[0] = GUARD_CORRIDOR
+    row[1:4] = np.asarray(center, dtype=float)
+    row[4:7] = a / n
+    row[7], row[8], row[9] = reach_m, half_width_m, weight
+    return row
 
 
 def local_floor_row(center: Array, radius_m: float, z_min_m: float, weight: float) -> Array:

@@ -12,7 +12,14 @@ import math
 
 from touchpath.method.cost_kernel import AXIS_UNDEFINED_BELOW_RAD
 
-__all__ = ["GUARD_AVOID", "GUARD_FLOOR", "GUARD_LOCAL_FLOOR", "GUARD_REACH"]
+__all__ = [
+    "GUARD_AVOID",
+    "GUARD_CORRIDOR",
+    "GUARD_FLOOR",
+    "GUARD_KINDS",
+    "GUARD_LOCAL_FLOOR",
+    "GUARD_REACH",
+]
 
 # Columns of the contact array C (K, 16).
 _C_P = 0  # position p^c, 3
@@ -39,15 +46,17 @@ _SKIP_MODES = ("never", "auto", "always")
 
 # Columns of the guard array G (K, 10): penalties of ours outside the paper's cost
 # (touchpath.method.guards), zero where the path keeps clear of them.
-_G_KIND = 0  # GUARD_AVOID, GUARD_REACH, GUARD_FLOOR or GUARD_LOCAL_FLOOR
+_G_KIND = 0  # one of GUARD_KINDS
 # avoid: pose [x, y, z, rx, ry, rz]; reach: centre [x, y, z], radius; floor: z at 3;
-# local floor: centre [x, y, z], radius, z
+# local floor: centre [x, y, z], radius, z; corridor: centre [x, y, z], unit axis [x, y, z],
+# then its reach (col 7) and half-width (col 8)
 _G_A = 1
 _G_RP = 7  # avoid: radius in position, m
 _G_RO = 8  # avoid: radius in rotation vector, rad
 _G_W = 9  # weight
 _G_COLS = 10
-GUARD_AVOID, GUARD_REACH, GUARD_FLOOR, GUARD_LOCAL_FLOOR = 0.0, 1.0, 2.0, 3.0
+GUARD_AVOID, GUARD_REACH, GUARD_FLOOR, GUARD_LOCAL_FLOOR, GUARD_CORRIDOR = 0.0, 1.0, 2.0, 3.0, 4.0
+GUARD_KINDS = (GUARD_AVOID, GUARD_REACH, GUARD_FLOOR, GUARD_LOCAL_FLOOR, GUARD_CORRIDOR)
 
 # Rows of the work array ``scratch`` (_S_ROWS, N_q padded): 0-2 positions, 3-5 rotation
 # vectors, 6-9 quaternions [x, y, z, w], 10 the running max over contacts, 11-15 the

@@ -32,6 +32,7 @@ from touchpath.method.jit_layout import (
     _P_WO,
     _P_WP,
     GUARD_AVOID,
+    GUARD_CORRIDOR,
     GUARD_LOCAL_FLOOR,
     GUARD_REACH,
 )
@@ -142,7 +143,9 @@ def guard_total(nq: int, P: Array, G: Array) -> float:
     """Sum over the guards G (K, 10) and the evaluation poses P[0:6, :nq] of the penalties
     of touchpath.method.guards: an avoided pose, w (1 - d^2)^2 inside its ellipsoid (d^2 = |dp|^2 /
     r_p^2 + |dr|^2 / r_o^2 < 1); the reach sphere, w times the distance beyond it (m); the
-    floor, w times the depth below it (m); a local floor, the same within its radius."""
+    floor, w times the depth below it (m); a local floor, the same within its radius; a
+    corridor, w (1 - rho^2 / R^2) times the distance (m) beyond its half-width along its axis,
+    for poses within R of its axis line (rho their distance from it)."""
     total = 0.0
     for g in range(G.shape[0]):
         kind, w = G[g, _G_KIND], G[g, _G_W]
@@ -179,6 +182,20 @@ def guard_total(nq: int, P: Array, G: Array) -> float:
                 below = G[g, _G_A + 4] - P[2, k]
                 if dist < r2 and below > 0.0:
                     total += w * below
+        elif kind == GUARD_CORRIDOR:
+            r2 = G[g, _G_RP] * G[g, _G_RP]
+            half = G[g, _G_RO]
+            for k in range(nq):
+                along = 0.0
+                dist = 0.0
+                for j in range(3):
+                    d = P[j, k] - G[g, _G_A + j]
+                    along += d * G[g, _G_A + 3 + j]
+                    dist += d * d
+                rho2 = dist - along * along
+                out = abs(along) - half
+                if rho2 < r2 and out > 0.0:
+                    total += w * (1.0 - rho2 / r2) * out
         else:
             for k in range(nq):
                 below = G[g, _G_A + 2] - P[2, k]

@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 from touchpath.method.baseline import IK
 from touchpath.method.contact import Contact
 from touchpath.method.correction import CorrectionReport, correct
+from touchpath.method.corridor import corridors
 from touchpath.method.explore import (
     MAX_MODE,
     MIN_TURN_RAD,
@@ -149,7 +150,8 @@ def _replan(
 
     Every contact's turn follows its verdict (touchpath.method.turn_sense; all KEEP without
     a shape), and with the held object's ``shape`` the departure floor, measured on the
-    ``taught`` points (else X_init), joins the guards (docs/method.md sections 13-14).
+    ``taught`` points (else X_init), and the corridors between opposed contacts
+    (touchpath.method.corridor) join the guards (docs/method.md sections 13-15).
     Returns the report of the accepted path, or None (``st.reason`` says why) when
     ``max_replans`` re-plans found nothing the executor accepts.
     """
@@ -163,7 +165,8 @@ def _replan(
         if shape is not None:
             taught_path = taught if taught is not None else st.X_init
             floor = departure_floor(taught_path, st.contacts, shape.size_m)
-            guards = np.vstack([guards, floor])
+            contacts, passage = corridors(contacts, shape.size_m)
+            guards = np.vstack([guards, floor, passage])
         return correct(
             base, st.X_init, contacts, params, st.method, ik, optimizer,
             guards=guards, insertion=insertion,

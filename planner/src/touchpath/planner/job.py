@@ -114,8 +114,9 @@ def contact_params(task: TaskSpec) -> Callable[[list[Contact]], MethodParams] | 
 
 def held_shape(task: TaskSpec) -> HeldShape | None:
     """The held object's shape for an ``auto`` task that gives one (its turns are judged by
-    it and its path keeps a departure floor, docs/method.md sections 13-14); None otherwise,
-    and for Table 1's presets (the paper's cost)."""
+    it, its path keeps a departure floor and corridors between opposed contacts,
+    docs/method.md sections 13-15); None otherwise, and for Table 1's presets (the paper's
+    cost)."""
     if task.params != AUTO or not task.held_object:
         return None
     return shape_of(
