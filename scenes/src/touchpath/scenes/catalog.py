@@ -39,7 +39,12 @@ HELDOUT_SCENES: tuple[str, ...] = (
     "gear_over_rail",
     "cartridge_out_of_rack",
     "chip_tray_nozzle",
+    "tote_tip_feeder",
+    "bracket_off_hook",
+    "holder_into_tool_fork",
 )
-"""Scenes written from the docs alone by authors who never saw the planner: the first three in
-session 5 (their failures then shaped session 6's rules, docs/method.md sections 13-14), the
-last three in session 6, after those rules were fixed (scenes/README.md, "Held-out scenes")."""
+"""Scenes written from the docs alone by authors who never saw the planner: three in session 5
+(their failures then shaped session 6's rules, docs/method.md sections 13-14), three in
+session 6 after those rules were fixed (cartridge_out_of_rack's failures then shaped session
+7's corridor, section 15), and three in session 7 after the corridor was fixed
+(scenes/README.md, "Held-out scenes")."""
