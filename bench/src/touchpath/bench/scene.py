@@ -3,7 +3,8 @@
 For scene and method work: the same job code as the planner service (``run_job`` through a
 ``LocalLink``), with the MuJoCo executor called directly (no Zenoh), so one run takes about a
 second. Prints one line per attempt (attempt, outcome, distance in m, the contact pose and
-wrench rounded, the reason), the final control points, the job summary and the wall seconds.
+wrench rounded, the reason), the final control points, the job summary (with the error of a
+run that ended in one) and the wall seconds.
 
     touchpath bench scene SCENE [--seed N] [--method proposed|baseline] [--noise S]
                           [--max-attempts N]
@@ -73,6 +74,9 @@ def run(args: argparse.Namespace) -> int:
         if last is not None:
             print("final X:", np.round(np.array(last["X"]), 3).tolist())
         skip = ("iteration_seconds", "distances_m")
-        print({k: v for k, v in (summary or {}).items() if k not in skip})
+        if summary is None:  # an error or a stop: the store has the run's end and why
+            row = st.get_run("r")
+            summary = {"status": row.status, **(row.summary or {})}
+        print({k: v for k, v in summary.items() if k not in skip})
         print(f"{time.time() - t0:.2f} s")
     return 0
