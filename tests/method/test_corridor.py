@@ -38,9 +38,10 @@ def test_two_walls_pushing_towards_each_other_make_one_pair_with_their_gap() -> 
     are one pair, whatever their order, with the gap between the TCP positions along the
     forces' axis: 1.5 cm along x, plus what friction tilts that axis towards y."""
     for contacts in ([FRONT, REAR], [REAR, FRONT]):
-        ((i, j, gap),) = opposed_pairs(contacts, REACH_M)
+        ((i, j, gap, axis),) = opposed_pairs(contacts, REACH_M)
         assert (i, j) == (0, 1)
         assert 0.015 < gap < 0.025
+        assert abs(axis[0]) > 0.98 and np.linalg.norm(axis) == pytest.approx(1.0)
 
 
 def test_a_pillar_between_the_contacts_or_a_turned_object_makes_no_pair() -> None:
@@ -73,7 +74,10 @@ def test_a_pair_loses_its_forces_and_moments_and_becomes_a_corridor_at_its_midpo
     np.testing.assert_allclose(row[1:4], 0.5 * (FRONT.position + REAR.position))
     assert abs(row[4]) > 0.99  # the axis is (nearly) x
     gap = opposed_pairs([FRONT, REAR], REACH_M)[0][2]
-    assert row[8] == pytest.approx(max(CORRIDOR_SHARE * 0.5 * gap, MIN_HALF_WIDTH_M))
+    assert row[8] == pytest.approx(CORRIDOR_SHARE * 0.5 * gap)
+    touching = Contact(np.r_[FRONT.position + np.array([0.001, 0, 0]), 0, 0, 0], REAR.wrench)
+    (tight,) = corridors([FRONT, touching], REACH_M)[1]
+    assert tight[8] == MIN_HALF_WIDTH_M  # a 1 mm gap: the floor of the half-width
     assert row[7] == REACH_M
     unpaired, none = corridors([FRONT, third], REACH_M)
     assert none.shape == (0, 10)
@@ -82,27 +86,48 @@ def test_a_pair_loses_its_forces_and_moments_and_becomes_a_corridor_at_its_midpo
     )
 
 
-def _x_in_slot(X: np.ndarray) -> np.ndarray:
-    """The TCP x of the path's poses between the two walls' contacts (y in [0.03, 0.08])."""
+def _offsets_in_slot(X: np.ndarray, row: np.ndarray) -> np.ndarray:
+    """The offsets (m) along the corridor's axis from its centre of the path's poses in the
+    slot (y in [0.03, 0.15]: the cartridge is in the slot up to y = 0.225)."""
     P = evaluate(X, 401)
-    inside = (P[:, 1] >= 0.03) & (P[:, 1] <= 0.08)
-    return P[inside, 0]
+    inside = (P[:, 1] >= 0.03) & (P[:, 1] <= 0.15)
+    return (P[inside, :3] - row[1:4]) @ row[4:7]
 
 
-def test_a_correction_between_two_walls_keeps_the_path_between_them() -> None:
-    """With the corridor, the corrected path runs between the two contact poses (TCP x in
-    [0.44, 0.455]) along the slot; the paper's cost on the same contacts pushes it past the
-    rear wall's contact (its position terms reach 5 cm along each force: far more than the
-    1.5 cm of play)."""
+def test_a_correction_between_two_walls_keeps_the_path_in_the_middle_of_the_passage() -> None:
+    """With the corridor, the corrected path stays within the corridor's half-width (plus
+    1 mm) of its centre along the whole slot, where the taught path drifts 3 cm towards the
+    robot. Without the corridor it does not: the contacts merely left out leave the taught
+    drift, and the paper's cost on the two walls' contacts pushes the path 8 cm and more off
+    (its position terms reach 5 cm along each force, far more than the 1.5 cm of play)."""
     params = auto_params(REACH_M, scale=0.25)
     contacts = [FRONT, REAR]
     seen, rows = corridors(contacts, REACH_M)
+    h = rows[0, 8]
     with_corridor = correct(X_TAUGHT, X_TAUGHT, seen, params, guards=rows, insertion=False)
+    left_out = correct(X_TAUGHT, X_TAUGHT, seen, params, insertion=False)
     paper = correct(X_TAUGHT, X_TAUGHT, contacts, params, insertion=False)
-    x = _x_in_slot(with_corridor.X)
-    assert x.min() > 0.44 and x.max() < 0.455, (x.min(), x.max())
-    x_paper = _x_in_slot(paper.X)
-    assert x_paper.min() < 0.44 or x_paper.max() > 0.455, (x_paper.min(), x_paper.max())
+    off = _offsets_in_slot(with_corridor.X, rows[0])
+    assert np.abs(off).max() < h + 0.001, (off.min(), off.max(), h)
+    for X in (X_TAUGHT, left_out.X, paper.X):
+        assert np.abs(_offsets_in_slot(X, rows[0])).max() > h + 0.01
+
+
+def test_each_contact_pairs_with_its_nearest_opposite_wall() -> None:
+    """A wall contact with two opposite contacts (1 cm and 4 cm away) pairs with the nearer
+    one, and the farther one pairs with it too (it is that contact's nearest opposite wall):
+    every contact with an opposite wall leaves the cost. A gap at or above ``max_gap_m``
+    makes no pair."""
+    a = Contact([0.40, 0.0, 0.3, 0, 0, 0], [3.0, 0, 0, 0, 0, 0])
+    near = Contact([0.41, 0.0, 0.3, 0, 0, 0], [-3.0, 0, 0, 0, 0, 0])
+    far = Contact([0.44, 0.0, 0.3, 0, 0, 0], [-3.0, 0, 0, 0, 0, 0])
+    pairs = opposed_pairs([a, far, near], REACH_M)
+    assert [(i, j) for i, j, _, _ in pairs] == [(0, 1), (0, 2)]
+    assert [g for _, _, g, _ in pairs] == pytest.approx([0.04, 0.01])
+    seen, rows = corridors([a, far, near], REACH_M)
+    assert all(np.all(c.wrench == 0) for c in seen) and len(rows) == 2
+    assert opposed_pairs([a, near], REACH_M, max_gap_m=0.0099) == []
+    assert len(opposed_pairs([a, near], REACH_M, max_gap_m=0.0101)) == 1
 
 
 class _WallsThenClear:
@@ -143,3 +168,19 @@ def test_the_loop_with_a_shape_corrects_after_the_second_wall_with_a_corridor(mo
     seen.clear()
     run_correction_loop(X_TAUGHT, auto_params(cartridge.size_m), _WallsThenClear(), max_attempts=4)
     assert not any(np.any(g[:, 0] == GUARD_CORRIDOR) for _, g in seen if len(g))
+
+
+def test_a_paired_newest_contact_has_no_rotation_to_explore() -> None:
+    """The re-plan explores the newest contact's rotation only when the cost sees its turn:
+    not when it is in an opposed pair (as for a dropped turn), and always without a shape."""
+    from touchpath.method.loop import LoopState
+    from touchpath.method.replan import _latest_paired
+
+    cartridge = shape_of([("box", [0.03, 0.1, 0.04], [0.0, -0.1, 0.0], [0, 0, 0, 1])], [0, 0, 0, 1])
+    params = auto_params(cartridge.size_m)
+    st = LoopState.start(X_TAUGHT)
+    st.contacts = [FRONT]
+    assert not _latest_paired(st, cartridge, params)
+    st.contacts = [FRONT, REAR]
+    assert _latest_paired(st, cartridge, params)
+    assert not _latest_paired(st, None, params)

@@ -134,13 +134,16 @@ def _clear_guards() -> Array:
             avoid_row(np.array([5.0, 5.0, 5.0, 0.0, 0.0, 0.0]), 0.05, 0.25),
             reach_row(np.zeros(3), 50.0, 1e3),
             floor_row(-50.0, 1e3),
+            local_floor_row(np.zeros(3), 50.0, -50.0, 1e3),
+            corridor_row(np.zeros(3), np.array([0.0, 0.0, 1.0]), 50.0, 50.0, 1e3),
         ]
     )
 
 
 def test_guards_the_path_keeps_clear_of_cost_exactly_nothing() -> None:
-    """With every evaluation pose outside the avoided ellipsoid, inside the reach sphere and
-    above the floor, the penalty is exactly 0 and L(z) is bit-equal to the unguarded L(z)."""
+    """With every evaluation pose outside the avoided ellipsoid, inside the reach sphere, above
+    the floors and within the corridor, the penalty is exactly 0 and L(z) is bit-equal to the
+    unguarded L(z)."""
     rng = np.random.default_rng(7)
     X, contacts = _wall_problem()
     plain = build_jit_cost(X, contacts, PE)
@@ -158,7 +161,7 @@ def test_nelder_mead_with_clear_guards_takes_exactly_the_unguarded_steps() -> No
     X, contacts = _wall_problem()
     plain = build_jit_cost(X, contacts, PE)
     guarded = plain.with_guards(_clear_guards())
-    assert guarded.G.shape == (3, GUARD_COLS)
+    assert guarded.G.shape == (5, GUARD_COLS)
     sim = initial_simplex(plain.pack(X), PE)
     p = PE.replace(maxfev_per_dof=2 * PE.maxfev_per_dof)  # two via points
     a = _minimize(JitNelderMead(), plain, sim, p)
@@ -263,6 +266,10 @@ def test_guards_of_an_unknown_kind_are_refused_not_read_as_a_floor() -> None:
         check_guards(bad[None, :])
     with pytest.raises(ValueError, match="unknown guard kind"):
         JitCost(X, contacts, PE, bad[None, :])
+    no_reach = corridor_row(np.zeros(3), np.ones(3), 0.01, 0.2, 1.0)
+    no_reach[7] = 0.0
+    with pytest.raises(ValueError, match="reach"):
+        check_guards(no_reach[None, :])
 
 
 def test_jit_cost_refuses_malformed_guards_and_with_guards_adds_rows() -> None:

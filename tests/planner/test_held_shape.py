@@ -1,5 +1,5 @@
-"""Which tasks get the held object's shape (turn verdicts, departure floor): `auto` tasks with
-a held object only; Table 1's presets keep the paper's cost."""
+"""Which tasks get the held object's shape (turn verdicts, departure floor, corridors): `auto`
+tasks with a held object only; Table 1's presets keep the paper's cost."""
 
 import numpy as np
 

@@ -17,7 +17,7 @@ from touchpath.method.baseline import IK, build_baseline_cost
 from touchpath.method.contact import Contact, without_short_levers
 from touchpath.method.cost_kernel import CostFunction, build_cost
 from touchpath.method.errors import PlannerError
-from touchpath.method.guards import guard_penalty, no_guards
+from touchpath.method.guards import check_guards, guard_penalty, no_guards
 from touchpath.method.insertion import decide_insertion, insert_control_point
 from touchpath.method.optimizer import BACKENDS, Backend, Optimizer, initial_simplex, make_optimizer
 from touchpath.method.params import MethodParams
@@ -106,7 +106,7 @@ class GuardedCost:
 
     def __init__(self, cost: CostFunction, guards: Array | None) -> None:
         self.cost = cost
-        self.G = guards if guards is not None else no_guards()
+        self.G = check_guards(guards) if guards is not None else no_guards()
         self.pack, self.unpack, self.poses = cost.pack, cost.unpack, cost.poses
 
     def __call__(self, z: Array) -> float:
@@ -140,8 +140,8 @@ def correct(
     goal (N = 2) there is nothing to move, so the segment's midpoint is inserted first (into
     X and X_init). Afterwards the insertion test of 4.5 may add one point
     (``params.insertion`` and ``insertion``). ``guards`` (K, 10): rows of
-    :mod:`touchpath.method.guards` (refused poses, workspace) added to the objective; none gives the
-    paper's cost exactly.
+    :mod:`touchpath.method.guards` (refused poses, workspace, departure floor, corridors) added
+    to the objective; none gives the paper's cost exactly.
     """
     t0 = time.perf_counter()
     X = np.array(X, dtype=float)

@@ -1,4 +1,5 @@
-"""Penalties of ours outside the paper's cost: poses the executor refused, and its workspace.
+"""Penalties of ours outside the paper's cost: poses the executor refused, its workspace, the
+departure floor and the corridors between opposed contacts.
 
 A guard is one row of the array the compiled objective takes (``touchpath.method.objective_jit.
 guard_total``), so the optimiser sees it at no Python cost:
@@ -182,6 +183,9 @@ def check_guards(G: Array) -> Array:
     unknown = sorted(set(G[:, 0].tolist()) - set(GUARD_KINDS))
     if unknown:
         raise PlannerError(f"unknown guard kinds {unknown}; valid: {list(GUARD_KINDS)}")
+    corridor = G[G[:, 0] == GUARD_CORRIDOR]
+    if np.any(corridor[:, 7] <= 0.0):
+        raise PlannerError("a corridor guard's reach (column 7) must be > 0 m")
     return G
 
 

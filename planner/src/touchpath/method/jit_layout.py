@@ -53,6 +53,7 @@ _G_KIND = 0  # one of GUARD_KINDS
 _G_A = 1
 _G_RP = 7  # avoid: radius in position, m
 _G_RO = 8  # avoid: radius in rotation vector, rad
+_G_REACH, _G_HALF = _G_RP, _G_RO  # corridor: reach and half-width, m
 _G_W = 9  # weight
 _G_COLS = 10
 GUARD_AVOID, GUARD_REACH, GUARD_FLOOR, GUARD_LOCAL_FLOOR, GUARD_CORRIDOR = 0.0, 1.0, 2.0, 3.0, 4.0

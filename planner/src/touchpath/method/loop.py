@@ -289,9 +289,10 @@ def run_correction_loop(
     preset), else ``params`` throughout. ``checker``: the dry run to use instead of the
     follower's ``check`` (e.g. the arm's kinematics, then the executor's). ``shape``: the
     held object's shape (the ``auto`` preset with a held object): each contact's turn is
-    judged by it (touchpath.method.turn_sense) and the path keeps a departure floor near the
+    judged by it (touchpath.method.turn_sense), the path keeps a departure floor near the
     start (touchpath.method.guards.departure_floor), measured on ``X_init`` as given (pass
-    the task's taught points when resuming too); None: neither (the paper's cost).
+    the task's taught points when resuming too), and opposed contacts make corridors
+    (touchpath.method.corridor); None: none of these (the paper's cost).
     """
     if max_attempts < 1:
         raise PlannerError(f"max_attempts must be >= 1, got {max_attempts}")

@@ -19,7 +19,9 @@ from touchpath.method import jit_cache, jit_target
 from touchpath.method.jit_layout import (
     _C_WO,
     _G_A,
+    _G_HALF,
     _G_KIND,
+    _G_REACH,
     _G_RO,
     _G_RP,
     _G_W,
@@ -33,6 +35,7 @@ from touchpath.method.jit_layout import (
     _P_WP,
     GUARD_AVOID,
     GUARD_CORRIDOR,
+    GUARD_FLOOR,
     GUARD_LOCAL_FLOOR,
     GUARD_REACH,
 )
@@ -183,8 +186,8 @@ def guard_total(nq: int, P: Array, G: Array) -> float:
                 if dist < r2 and below > 0.0:
                     total += w * below
         elif kind == GUARD_CORRIDOR:
-            r2 = G[g, _G_RP] * G[g, _G_RP]
-            half = G[g, _G_RO]
+            r2 = G[g, _G_REACH] * G[g, _G_REACH]
+            half = G[g, _G_HALF]
             for k in range(nq):
                 along = 0.0
                 dist = 0.0
@@ -196,7 +199,7 @@ def guard_total(nq: int, P: Array, G: Array) -> float:
                 out = abs(along) - half
                 if rho2 < r2 and out > 0.0:
                     total += w * (1.0 - rho2 / r2) * out
-        else:
+        elif kind == GUARD_FLOOR:  # unknown kinds: refused by check_guards, add nothing here
             for k in range(nq):
                 below = G[g, _G_A + 2] - P[2, k]
                 if below > 0.0:

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 from touchpath.method.baseline import IK
 from touchpath.method.contact import Contact
 from touchpath.method.correction import CorrectionReport, correct
-from touchpath.method.corridor import corridors
+from touchpath.method.corridor import corridors, paired
 from touchpath.method.explore import (
     MAX_MODE,
     MIN_TURN_RAD,
@@ -72,6 +72,15 @@ def _next_mode(st: LoopState, index: int, *, group: bool) -> bool:
 def _latest_dropped(st: LoopState) -> bool:
     """Whether the newest contact's turn was dropped (it has no axis left to explore)."""
     return len(st.turn_verdicts) == len(st.contacts) and st.turn_verdicts[-1] == DROP
+
+
+def _latest_paired(st: LoopState, shape: HeldShape | None, params: MethodParams) -> bool:
+    """Whether the newest contact is in an opposed pair (docs/method.md section 15): the
+    cost sees no turn of it, so none is explored."""
+    if shape is None or not st.contacts:
+        return False
+    pairs = paired(st.judged_contacts(), shape.size_m, 2.0 * params.gamma_p)
+    return len(st.contacts) - 1 in pairs
 
 
 def _similar(a: Contact, b: Contact) -> bool:
@@ -165,7 +174,7 @@ def _replan(
         if shape is not None:
             taught_path = taught if taught is not None else st.X_init
             floor = departure_floor(taught_path, st.contacts, shape.size_m)
-            contacts, passage = corridors(contacts, shape.size_m)
+            contacts, passage = corridors(contacts, shape.size_m, 2.0 * params.gamma_p)
             guards = np.vstack([guards, floor, passage])
         return correct(
             base, st.X_init, contacts, params, st.method, ik, optimizer,
@@ -208,6 +217,7 @@ def _replan(
             and method_explores(st)
             and bool(st.contacts)
             and not _latest_dropped(st)
+            and not _latest_paired(st, shape, params)
             and _next_mode(st, len(st.contacts) - 1, group=False)
         )
         replanned(
