@@ -48,3 +48,29 @@ def test_path_ik_warm_starts_along_a_line(solver):
     assert np.max(np.abs(np.diff(res.q, axis=0))) < 0.1
     for k in (0, M // 2, M - 1):
         np.testing.assert_allclose(dh_fk(res.q[k])[:3, 3], positions[k], atol=1e-5)
+
+
+def test_path_ik_names_a_full_turn_joint_stopped_at_its_limit(solver):
+    """Along a path IK does not wrap a full-turn joint (a wrap is a jump), so a turn about the
+    flange's z that drives q6 past +pi fails at the limit, and the reason says so: the
+    executor's check then reports kind joint_limit, not a bare ik failure. The other sense
+    turns q6 away from the limit and passes."""
+    from scipy.spatial.transform import Rotation
+
+    from touchpath.simulator.validate import _ik_kind
+
+    q0 = np.array([-1.805, 0.201, -1.727, 0.0, 1.214, 2.9])
+    T0 = dh_fk(q0)
+    M = 61
+    positions = np.repeat(T0[None, :3, 3], M, axis=0)
+    for sense, ok in ((1.0, False), (-1.0, True)):
+        turn = [
+            Rotation.from_rotvec([0.0, 0.0, sense * 0.6 * t]).as_matrix()
+            for t in np.linspace(0, 1, M)
+        ]
+        rotations = np.array([T0[:3, :3] @ R for R in turn])
+        res = solver.solve_path(positions, rotations, q0)
+        assert res.ok is ok, res.reason
+        if not ok:
+            assert "joint 6 at its limit" in res.reason
+            assert _ik_kind(res.reason) == "joint_limit"

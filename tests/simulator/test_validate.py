@@ -208,7 +208,8 @@ def _refused_trajectories(task: TaskSpec) -> dict[str, Trajectory]:
         "workspace": _sampled(task, X)[0],
         "speed": _trajectory(task, poses, times / 10.0, _taught(task)),
         "singularity": _strongly_turned(task, [0.0, 2.5, 0.0])[0],
-        "ik": _strongly_turned(task, [3.0, 0.0, 0.0])[0],
+        # a 3 rad turn drives a full-turn joint into its +-pi stop along the path
+        "joint_limit": _strongly_turned(task, [3.0, 0.0, 0.0])[0],
     }
 
 
@@ -228,7 +229,7 @@ def test_check_never_moves_the_arm(executor: MujocoExecutor, task: TaskSpec) -> 
     _assert_unmoved(executor, after_attempt)
 
 
-@pytest.mark.parametrize("kind", ["workspace", "speed", "singularity", "ik"])
+@pytest.mark.parametrize("kind", ["workspace", "speed", "singularity", "joint_limit"])
 def test_execute_rejects_a_refused_trajectory_with_the_checks_reason(
     executor: MujocoExecutor, task: TaskSpec, kind: str
 ) -> None:

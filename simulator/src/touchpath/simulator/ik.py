@@ -188,14 +188,16 @@ class IKSolver:
             q = np.where(self.full_turn, wrapped, q)
         return np.clip(q, self.lower, self.upper)
 
-    def _singularity_note(self, q: np.ndarray, below: float = 0.05) -> str:
+    def _singularity_note(self, q: np.ndarray, below: float = 0.05, *, wrapped: bool) -> str:
         # A path that runs into a singular configuration is the usual cause of a failure
         # right next to solved samples; say so, it tells the planner what to avoid.
         sigma = float(np.linalg.svd(self.jacobian(q), compute_uv=False)[-1])
         if sigma < below:
             return f" (near a singularity: smallest Jacobian singular value {sigma:.2g})"
-        # A joint held at its limit by the clamp is the other usual cause.
-        at = np.flatnonzero(~self.full_turn & ((q <= self.lower + 1e-3) | (q >= self.upper - 1e-3)))
+        # A joint held at its limit by the clamp is the other usual cause; a full-turn joint
+        # is clamped too where IK does not wrap it (along a path, where a wrap is a jump).
+        clamped = ~self.full_turn if wrapped else np.ones_like(self.full_turn)
+        at = np.flatnonzero(clamped & ((q <= self.lower + 1e-3) | (q >= self.upper - 1e-3)))
         if len(at):
             return f" (joint {int(at[0]) + 1} at its limit)"
         return ""
@@ -234,13 +236,13 @@ class IKSolver:
             if not res.ok:
                 why = (
                     f"IK failed at sample {k}: residual {res.pos_err:.3g} m, {res.rot_err:.3g} rad"
-                    + self._singularity_note(res.q)
+                    + self._singularity_note(res.q, wrapped=k == 0)
                 )
                 return PathIKResult(out[:k], False, k, res.pos_err, res.rot_err, why)
             if k > 0 and float(np.max(np.abs(res.q - q_prev))) > max_jump:
                 jump = float(np.max(np.abs(res.q - q_prev)))
                 why = f"IK branch jump of {jump:.3g} rad at sample {k}" + self._singularity_note(
-                    q_prev
+                    q_prev, wrapped=False
                 )
                 return PathIKResult(out[:k], False, k, res.pos_err, res.rot_err, why)
             out[k] = res.q
