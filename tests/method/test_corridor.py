@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import touchpath.method.replan as replan
+from tests.support.loop_spy import ScriptedFollower, spy_on_correct
 from touchpath.method.auto_params import auto_params
 from touchpath.method.contact import Contact
 from touchpath.method.correction import correct
@@ -19,7 +19,7 @@ from touchpath.method.corridor import (
     opposed_pairs,
 )
 from touchpath.method.guards import GUARD_CORRIDOR
-from touchpath.method.loop import FollowOutcome, run_correction_loop
+from touchpath.method.loop import run_correction_loop
 from touchpath.method.spline import evaluate
 from touchpath.method.turn_sense import shape_of
 
@@ -130,34 +130,18 @@ def test_each_contact_pairs_with_its_nearest_opposite_wall() -> None:
     assert len(opposed_pairs([a, near], REACH_M, max_gap_m=0.0101)) == 1
 
 
-class _WallsThenClear:
-    """Stops the first two follows on the slot's two walls (FRONT, then REAR), then reaches."""
-
-    def __init__(self) -> None:
-        self.calls = 0
-
-    def follow(self, X: np.ndarray, attempt: int) -> FollowOutcome:
-        self.calls += 1
-        if self.calls > 2:
-            return FollowOutcome(True, None, 0.4)
-        return FollowOutcome(False, FRONT if self.calls == 1 else REAR, 0.05)
-
-
 def test_the_loop_with_a_shape_corrects_after_the_second_wall_with_a_corridor(monkeypatch) -> None:  # type: ignore[no-untyped-def]
     """In the loop with a held object's shape, the first correction (one wall) sees the
     wall's force and no corridor; the second (both walls) sees neither wall's wrench and one
     corridor guard row; without a shape (Table 1's presets) no corridor is made."""
-    seen: list[tuple[list[Contact], np.ndarray]] = []
-    real = replan.correct
-
-    def spy(X, X_init, contacts, params, *args, guards=None, **kw):  # type: ignore[no-untyped-def]
-        seen.append((list(contacts), np.asarray(guards)))
-        return real(X, X_init, contacts, params, *args, guards=guards, **kw)
-
-    monkeypatch.setattr(replan, "correct", spy)
+    seen = spy_on_correct(monkeypatch)
     cartridge = shape_of([("box", [0.03, 0.1, 0.04], [0.0, -0.1, 0.0], [0, 0, 0, 1])], [0, 0, 0, 1])
     result = run_correction_loop(
-        X_TAUGHT, auto_params(cartridge.size_m), _WallsThenClear(), shape=cartridge, max_attempts=4
+        X_TAUGHT,
+        auto_params(cartridge.size_m),
+        ScriptedFollower([FRONT, REAR]),
+        shape=cartridge,
+        max_attempts=4,
     )
     assert result.reached
     (first, g1), (second, g2) = seen[0], seen[-1]
@@ -166,7 +150,9 @@ def test_the_loop_with_a_shape_corrects_after_the_second_wall_with_a_corridor(mo
     assert all(np.all(c.wrench == 0) for c in second)
     assert np.sum(g2[:, 0] == GUARD_CORRIDOR) == 1
     seen.clear()
-    run_correction_loop(X_TAUGHT, auto_params(cartridge.size_m), _WallsThenClear(), max_attempts=4)
+    run_correction_loop(
+        X_TAUGHT, auto_params(cartridge.size_m), ScriptedFollower([FRONT, REAR]), max_attempts=4
+    )
     assert not any(np.any(g[:, 0] == GUARD_CORRIDOR) for _, g in seen if len(g))
 
 
