@@ -19,6 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from touchpath.method.baseline import IK
+from touchpath.method.bracket import bracketed, without_bracketed_moments
 from touchpath.method.contact import Contact
 from touchpath.method.correction import CorrectionReport, correct
 from touchpath.method.corridor import corridors, paired
@@ -81,6 +82,21 @@ def _latest_paired(st: LoopState, shape: HeldShape | None, params: MethodParams)
         return False
     pairs = paired(st.judged_contacts(), shape.size_m, 2.0 * params.gamma_p)
     return len(st.contacts) - 1 in pairs
+
+
+def _bracket_bounds(params: MethodParams) -> tuple[float, float]:
+    """(reach m, least width rad) of a bracket (docs/method.md section 16): two contacts whose
+    h^p (18) are each above one half at the other (2 b_p apart at most), attitudes more than
+    b_psi apart (h^psi (17) is one half at b_psi: a smaller turn is none to the paper's cost)."""
+    return 2.0 * params.b_p, params.b_psi
+
+
+def _latest_bracketed(st: LoopState, params: MethodParams) -> bool:
+    """Whether the newest contact is in a bracket (docs/method.md section 16): the cost sees
+    no turn of it, so none is explored."""
+    if not st.contacts:
+        return False
+    return len(st.contacts) - 1 in bracketed(st.judged_contacts(), *_bracket_bounds(params))
 
 
 def _similar(a: Contact, b: Contact) -> bool:
@@ -158,9 +174,11 @@ def _replan(
        half, then a quarter of the way from the path that last moved to the optimum.
 
     Every contact's turn follows its verdict (touchpath.method.turn_sense; all KEEP without
-    a shape), and with the held object's ``shape`` the departure floor, measured on the
-    ``taught`` points (else X_init), and the corridors between opposed contacts
-    (touchpath.method.corridor) join the guards (docs/method.md sections 13-15).
+    a shape), contacts that bracket an attitude lose their moments (touchpath.method.bracket,
+    section 16; the proposed method only), and with the held object's ``shape`` the
+    departure floor, measured on the ``taught`` points (else X_init), and the corridors
+    between opposed contacts (touchpath.method.corridor) join the guards (docs/method.md
+    sections 13-15).
     Returns the report of the accepted path, or None (``st.reason`` says why) when
     ``max_replans`` re-plans found nothing the executor accepts.
     """
@@ -169,7 +187,10 @@ def _replan(
 
     def run_correct(insertion: bool = True) -> CorrectionReport:
         # The verdict first: exploration then moves on from the axis the verdict left.
-        contacts = explored_contacts(st.judged_contacts(), st.axis_modes)
+        judged = st.judged_contacts()
+        contacts = explored_contacts(judged, st.axis_modes)
+        if method_explores(st):  # the baseline's cost (29) has no moment to take away
+            contacts = without_bracketed_moments(contacts, judged, *_bracket_bounds(params))
         guards = st.avoid.array()
         if shape is not None:
             taught_path = taught if taught is not None else st.X_init
@@ -218,6 +239,7 @@ def _replan(
             and bool(st.contacts)
             and not _latest_dropped(st)
             and not _latest_paired(st, shape, params)
+            and not _latest_bracketed(st, params)
             and _next_mode(st, len(st.contacts) - 1, group=False)
         )
         replanned(
