@@ -51,6 +51,8 @@ ROWS = [
     Row("run: --seed -3", ("run", "good.json", "--seed", "-3"), "--seed: must be >= 0"),
     Row("run: --timeout 0", ("run", "good.json", "--timeout", "0"), "--timeout: must be > 0"),
     Row("run: --timeout inf", ("run", "good.json", "--timeout", "inf"), "finite"),
+    Row("run: --wait 0", ("run", "good.json", "--wait", "0"), "--wait: must be > 0"),
+    Row("run: --wait nan", ("run", "good.json", "--wait", "nan"), "finite"),
     Row("run: --method other", ("run", "good.json", "--method", "magic"), "invalid choice"),
     Row("run: bad cell name", ("run", "good.json", "--cell", "a/b"), "cell name"),
     Row("run: port out of range", ("run", "good.json", "--port", "70000"), "port number"),
@@ -183,6 +185,20 @@ def test_bad_input_is_one_line_and_exit_2(folder: Path, row: Row) -> None:
     # Refused before any network wait (the client's presence wait alone is 1.8 s).
     assert time.monotonic() - started < 15.0
     print(f"{row.name}: exit {done.returncode}: {line}")
+
+
+def test_run_looks_for_the_planner_as_long_as_wait_says(folder: Path) -> None:
+    """With no planner on the cell, `touchpath run --wait 3` looks for one for 3 s (not the
+    default 1.8 s), then exits 3 saying so."""
+    from touchpath.protocol.session import free_loopback_port
+
+    started = time.monotonic()
+    port = str(free_loopback_port())
+    done = touchpath(folder, "run", "good.json", "--wait", "3", "--port", port, "--cell", "lone")
+    took = time.monotonic() - started
+    assert done.returncode == 3, (done.returncode, done.stderr)
+    assert "no planner on cell 'lone'" in done.stderr
+    assert took >= 3.0, took
 
 
 def test_read_only_store_is_refused_by_the_planner_and_listed_by_runs(folder: Path) -> None:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from tests.support.loop_spy import ScriptedFollower, spy_on_correct
-from touchpath.method.bracket import OPPOSED_COS, bracketed, without_bracketed_moments
+from touchpath.method.bracket import MOMENT_OPPOSED_COS, bracketed, without_bracketed_moments
 from touchpath.method.contact import Contact
 from touchpath.method.correction import correct
 from touchpath.method.loop import LoopState, run_correction_loop
@@ -44,6 +44,20 @@ def test_opposed_moments_and_forces_around_an_attitude_bracket_it_in_either_orde
     assert bracketed([LOW, HIGH], REACH_M, PARAMS.b_psi) == {0, 1}
 
 
+def test_a_bracket_needs_both_turns_towards_the_other_attitude_in_either_order() -> None:
+    """A contact whose moment is opposed (cosine -0.87) but whose turn from its attitude (also
+    rolled 0.3 rad) heads mostly past the other's attitude, by less than b_psi towards it,
+    brackets nothing, whichever contact came first; turned 30 degrees the other way about z,
+    its turn heads towards the other's attitude and both orders bracket."""
+    rolled = np.r_[LOW.position, 0.3, -0.05, 0.0]
+    past = Contact(rolled, np.r_[LOW.force, 0.5 * 0.5, 0.5 * 0.866, 0.0])
+    assert bracketed([HIGH, past], REACH_M, PARAMS.b_psi) == set()
+    assert bracketed([past, HIGH], REACH_M, PARAMS.b_psi) == set()
+    towards = Contact(rolled, np.r_[LOW.force, -0.5 * 0.5, 0.5 * 0.866, 0.0])
+    assert bracketed([HIGH, towards], REACH_M, PARAMS.b_psi) == {0, 1}
+    assert bracketed([towards, HIGH], REACH_M, PARAMS.b_psi) == {0, 1}
+
+
 def test_diverging_turns_agreeing_forces_narrow_or_distant_contacts_bracket_nothing() -> None:
     """Not a bracket: each contact's turn pointing away from the other's attitude (the
     attitudes swapped), forces from the same side (two walls of a corner), attitudes closer
@@ -58,9 +72,9 @@ def test_diverging_turns_agreeing_forces_narrow_or_distant_contacts_bracket_noth
     shifted = HIGH.position + np.array([REACH_M + 0.01, 0.0, 0.0])
     far = Contact(np.r_[shifted, LOW.pose[3:]], LOW.wrench)
     assert bracketed([HIGH, far], REACH_M, PARAMS.b_psi) == set()
-    # A moment 45 degrees off the opposite of HIGH's (cosine -0.71 > OPPOSED_COS).
+    # A moment 45 degrees off the opposite of HIGH's (cosine -0.71 > MOMENT_OPPOSED_COS).
     oblique = Contact(LOW.pose, [-0.6, 0, -2.8, 0.5, 0.5, 0])
-    assert OPPOSED_COS < -0.72
+    assert MOMENT_OPPOSED_COS < -0.72
     assert bracketed([HIGH, oblique], REACH_M, PARAMS.b_psi) == set()
     still = Contact(LOW.pose, [-0.6, 0, -2.8, 0, 0, 0])
     assert bracketed([HIGH, still], REACH_M, PARAMS.b_psi) == set()
@@ -71,7 +85,7 @@ def test_bracketing_contacts_keep_their_forces_and_lose_their_moments() -> None:
     contact outside the bracket keeps its whole wrench."""
     third = Contact([0.25, -0.3, 0.40, 0, 1.2, 0], [0, 0, 3.0, 0, 0.2, 0])
     contacts = [HIGH, LOW, third]
-    seen = without_bracketed_moments(contacts, contacts, REACH_M, PARAMS.b_psi)
+    seen = without_bracketed_moments(contacts, REACH_M, PARAMS.b_psi)
     for c, s in zip(contacts[:2], seen[:2], strict=True):
         np.testing.assert_array_equal(s.force, c.force)
         assert np.all(s.moment == 0)
@@ -95,7 +109,7 @@ def test_after_the_bracket_the_correction_stops_turning_the_cone_further_nose_do
     contacts = [HIGH, LOW]
     paper = correct(first.X, first.X_init, contacts, PARAMS)
     assert _pitch_early(paper.X).min() < -0.4
-    seen = without_bracketed_moments(contacts, contacts, REACH_M, PARAMS.b_psi)
+    seen = without_bracketed_moments(contacts, REACH_M, PARAMS.b_psi)
     ours = correct(first.X, first.X_init, seen, PARAMS)
     pitch = _pitch_early(ours.X)
     assert pitch.min() > LOW.pose[4] - PARAMS.b_psi, pitch.min()

@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import Any
 
 from touchpath.cli.demo import wait_for_cell
-from touchpath.cli.services import start_cell, stop_all, touchpath_argv
+from touchpath.cli.services import PEER_WAIT_S, start_cell, stop_all, touchpath_argv
 from touchpath.protocol.session import free_loopback_port
 from touchpath.scenes.catalog import GENERALIZATION_SCENES, HELDOUT_SCENES
 from touchpath.scenes.task import TaskError, load_task
@@ -127,6 +127,7 @@ def _run_trial(
     argv = touchpath_argv(
         "run", scene, "--json", "--seed", str(seed), "--noise", str(noise),
         "--max-attempts", str(attempts), "--cell", cell, "--port", str(port),
+        "--wait", str(PEER_WAIT_S),
     )  # fmt: skip
     try:
         proc = subprocess.run(argv, capture_output=True, text=True, timeout=RUN_TIMEOUT_S)

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from touchpath.cli.demo import PAPER_TASKS, wait_for_cell
-from touchpath.cli.services import start_cell, stop_all, touchpath_argv
+from touchpath.cli.services import PEER_WAIT_S, start_cell, stop_all, touchpath_argv
 from touchpath.protocol.session import free_loopback_port
 from touchpath.scenes.task import load_task
 
@@ -45,6 +45,7 @@ def _run(task: str, seed: int, noise: float, method: str, attempts: int, port: i
     argv = touchpath_argv(
         "run", task, "--json", "--seed", str(seed), "--noise", str(noise), "--method", method,
         "--max-attempts", str(attempts), "--cell", cell, "--port", str(port),
+        "--wait", str(PEER_WAIT_S),
     )  # fmt: skip
     proc = subprocess.run(
         argv, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, timeout=1800

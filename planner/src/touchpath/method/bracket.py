@@ -15,53 +15,47 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from touchpath.method.contact import Contact
+from touchpath.method.explore import turn_about, unit_or_none
 
-__all__ = ["OPPOSED_COS", "bracketed", "without_bracketed_moments"]
+__all__ = ["MOMENT_OPPOSED_COS", "bracketed", "without_bracketed_moments"]
 
-OPPOSED_COS = -0.8
-"""Moments at least this close to opposite (cosine) ask for opposite turns (the corridor's
-bound for opposed forces, touchpath.method.corridor)."""
-
-
-def _unit(v: np.ndarray) -> np.ndarray | None:
-    n = float(np.linalg.norm(v))
-    return v / n if n > 1e-9 else None
+MOMENT_OPPOSED_COS = -0.8
+"""Moments at least this close to opposite (cosine) ask for opposite turns (the bound the
+corridors of touchpath.method.corridor put on opposed forces)."""
 
 
 def bracketed(contacts: Sequence[Contact], reach_m: float, min_rad: float) -> set[int]:
     """Indices of the contacts in a bracket: a pair (i, j) whose moments are opposed
-    (cosine <= OPPOSED_COS), whose forces are too (dot product < 0), with TCP positions at
-    most ``reach_m`` apart (m, base frame), where j's attitude lies more than ``min_rad``
-    (rad) along i's turn from i's: each turns the object towards the other's attitude."""
+    (cosine <= MOMENT_OPPOSED_COS), whose forces are too (dot product < 0), with TCP
+    positions at most ``reach_m`` apart (m, base frame), where each one's attitude lies more
+    than ``min_rad`` (rad) along the other's turn (its moment's axis and sense) from the
+    other's: each turns the object towards the other's attitude. Symmetric in the order of
+    the contacts; contacts without a moment are in none."""
+    axes = [unit_or_none(np.asarray(c.moment, dtype=float)) for c in contacts]
     out: set[int] = set()
     for i, ci in enumerate(contacts):
-        u = _unit(np.asarray(ci.moment))
+        u = axes[i]
         if u is None:
             continue
-        Ri = Rotation.from_rotvec(np.array(ci.rotvec))
         for j in range(i + 1, len(contacts)):
-            cj = contacts[j]
-            v = _unit(np.asarray(cj.moment))
-            if v is None or float(u @ v) > OPPOSED_COS:
+            cj, v = contacts[j], axes[j]
+            if v is None or float(u @ v) > MOMENT_OPPOSED_COS:
                 continue
             if float(ci.force @ cj.force) >= 0.0:
                 continue
             if float(np.linalg.norm(cj.position - ci.position)) > reach_m:
                 continue
-            ahead = float((Rotation.from_rotvec(np.array(cj.rotvec)) * Ri.inv()).as_rotvec() @ u)
-            if ahead > min_rad:
+            if turn_about(ci, cj, u) > min_rad and turn_about(cj, ci, v) > min_rad:
                 out.update((i, j))
     return out
 
 
 def without_bracketed_moments(
-    seen: Sequence[Contact], judged: Sequence[Contact], reach_m: float, min_rad: float
+    contacts: Sequence[Contact], reach_m: float, min_rad: float
 ) -> list[Contact]:
-    """``seen`` (the contacts as the cost would see them) with the moments of the contacts
-    that ``judged`` (the same contacts, with the moments measured and judged) brackets set to
-    zero; forces and poses kept. ``reach_m`` and ``min_rad`` as in :func:`bracketed`."""
-    idx = bracketed(judged, reach_m, min_rad)
-    return [c.with_moment(np.zeros(3)) if k in idx else c for k, c in enumerate(seen)]
+    """``contacts`` (as the cost sees them) with the moments of those in a bracket
+    (:func:`bracketed` with ``reach_m`` and ``min_rad``) set to zero; forces and poses kept."""
+    idx = bracketed(contacts, reach_m, min_rad)
+    return [c.with_moment(np.zeros(3)) if k in idx else c for k, c in enumerate(contacts)]

@@ -40,6 +40,7 @@ from touchpath.method.replan import (
     _next_mode,
     _on_refused,
     _replan,
+    bracketed_now,
     method_explores,
 )
 from touchpath.method.turn_sense import KEEP, HeldShape, apply_verdicts, turn_verdict
@@ -292,7 +293,8 @@ def run_correction_loop(
     judged by it (touchpath.method.turn_sense), the path keeps a departure floor near the
     start (touchpath.method.guards.departure_floor), measured on ``X_init`` as given (pass
     the task's taught points when resuming too), and opposed contacts make corridors
-    (touchpath.method.corridor); None: none of these (the paper's cost).
+    (touchpath.method.corridor); None: none of these. Whatever the shape, contacts that
+    bracket an attitude lose their moments in the cost (touchpath.method.bracket).
     """
     if max_attempts < 1:
         raise PlannerError(f"max_attempts must be >= 1, got {max_attempts}")
@@ -305,15 +307,18 @@ def run_correction_loop(
     def replanned(rec: AttemptRecord, detail: str) -> None:
         emit(LoopEvent("replanned", st, rec, detail))
 
+    def prm_of() -> MethodParams:
+        return params_for(st.contacts) if params_for is not None else params
+
     while st.status == "running":
         if st.phase == "follow":
             if st.moved_attempts >= max_attempts:
                 st.status = "gave_up"
                 break
-            rec = _follow(st, follower, max_replans, replanned, shape)
+            rec = _follow(st, follower, max_replans, replanned, shape, prm_of)
             emit(LoopEvent("followed", st, rec))
             continue
-        prm = params_for(st.contacts) if params_for is not None else params
+        prm = prm_of()
         rep = _replan(st, prm, ik, optimizer, checker, max_replans, replanned, shape, taught)
         rec = _last_moved(st)
         if rep is None:
@@ -333,16 +338,28 @@ def run_correction_loop(
     return LoopResult(st, st.status == "reached", st.corrections, st.moved_attempts)
 
 
+def _turning(st: LoopState, params: MethodParams) -> list[Contact]:
+    """The judged contacts (measured axes) with the moments of those the cost sees in a
+    bracket (docs/method.md section 16) set to zero: a turn the cost does not ask for says
+    nothing about its sense."""
+    gone = bracketed_now(st, params)
+    return [
+        c.with_moment(np.zeros(3)) if k in gone else c for k, c in enumerate(st.judged_contacts())
+    ]
+
+
 def _follow(
     st: LoopState,
     follower: PathFollower,
     max_replans: int,
     replanned: Notify,
-    shape: HeldShape | None = None,
+    shape: HeldShape | None,
+    params_of: Callable[[], MethodParams],
 ) -> AttemptRecord:
     """Follow ``st.X`` once and record it: reached, faulted, refused (re-plan, _on_refused)
     or stopped on a contact (recorded, its rotation explored or a point inserted where it
-    repeats the one before; the correction is next)."""
+    repeats the one before; the correction is next). ``params_of()``: the parameters for
+    the contacts so far (the brackets of section 16 take their bounds from them)."""
     out = follower.follow(st.X.copy(), st.attempt)
     rec = AttemptRecord(
         attempt=st.attempt,
@@ -371,7 +388,7 @@ def _follow(
         st.axis_modes.append(st.axis_modes[-1] if st.axis_modes and same else 0)
         st.contacts.append(out.contact)
         st.turn_verdicts.append(verdict)
-        if method_explores(st) and should_reverse(st.judged_contacts(), st.axis_modes):
+        if method_explores(st) and should_reverse(_turning(st, params_of()), st.axis_modes):
             _next_mode(st, len(st.contacts) - 1, group=True)
         if (
             previous is not None

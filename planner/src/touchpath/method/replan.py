@@ -45,7 +45,7 @@ Array = NDArray[np.float64]
 Notify = Callable[["AttemptRecord", str], None]
 """``replanned(record, detail)``: one re-plan made, for the record of the follow it follows."""
 
-__all__: list[str] = []
+__all__ = ["bracketed_now", "cost_contacts"]
 
 
 def method_explores(st: LoopState) -> bool:
@@ -85,18 +85,39 @@ def _latest_paired(st: LoopState, shape: HeldShape | None, params: MethodParams)
 
 
 def _bracket_bounds(params: MethodParams) -> tuple[float, float]:
-    """(reach m, least width rad) of a bracket (docs/method.md section 16): two contacts whose
-    h^p (18) are each above one half at the other (2 b_p apart at most), attitudes more than
-    b_psi apart (h^psi (17) is one half at b_psi: a smaller turn is none to the paper's cost)."""
+    """(reach m, least turn rad) of a bracket (docs/method.md section 16): contacts at most
+    2 b_p apart (h^p (18) is one half at b_p from a contact, 0.3 at 2 b_p with Table 1's a_p
+    and b_p), each attitude more than b_psi along the other's turn (h^psi (17) is one half at
+    b_psi: a smaller turn is none to the paper's cost)."""
     return 2.0 * params.b_p, params.b_psi
+
+
+def bracketed_now(st: LoopState, params: MethodParams) -> set[int]:
+    """Indices of the contacts the cost sees in a bracket (docs/method.md section 16): judged
+    on the moments as the cost would see them (turn verdicts applied, each on its
+    exploration axis); none for the baseline, whose cost (29) has no moment."""
+    if not method_explores(st) or len(st.contacts) < 2:
+        return set()
+    seen = explored_contacts(st.judged_contacts(), st.axis_modes)
+    return bracketed(seen, *_bracket_bounds(params))
+
+
+def cost_contacts(st: LoopState, params: MethodParams) -> list[Contact]:
+    """The contacts as the cost sees them, moments included: turn verdicts applied
+    (touchpath.method.turn_sense), each moment on its exploration axis
+    (touchpath.method.explore), and the moments of contacts in a bracket set to zero
+    (:func:`bracketed_now`). Corridors (section 15) come on top, in the correction."""
+    # The verdict first: exploration then moves on from the axis the verdict left.
+    contacts = explored_contacts(st.judged_contacts(), st.axis_modes)
+    if not method_explores(st):
+        return contacts
+    return without_bracketed_moments(contacts, *_bracket_bounds(params))
 
 
 def _latest_bracketed(st: LoopState, params: MethodParams) -> bool:
     """Whether the newest contact is in a bracket (docs/method.md section 16): the cost sees
     no turn of it, so none is explored."""
-    if not st.contacts:
-        return False
-    return len(st.contacts) - 1 in bracketed(st.judged_contacts(), *_bracket_bounds(params))
+    return len(st.contacts) - 1 in bracketed_now(st, params)
 
 
 def _similar(a: Contact, b: Contact) -> bool:
@@ -186,11 +207,7 @@ def _replan(
     rec = _last_moved(st)
 
     def run_correct(insertion: bool = True) -> CorrectionReport:
-        # The verdict first: exploration then moves on from the axis the verdict left.
-        judged = st.judged_contacts()
-        contacts = explored_contacts(judged, st.axis_modes)
-        if method_explores(st):  # the baseline's cost (29) has no moment to take away
-            contacts = without_bracketed_moments(contacts, judged, *_bracket_bounds(params))
+        contacts = cost_contacts(st, params)
         guards = st.avoid.array()
         if shape is not None:
             taught_path = taught if taught is not None else st.X_init

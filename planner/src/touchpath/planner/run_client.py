@@ -48,8 +48,9 @@ from touchpath.scenes.task import TaskError, TaskSpec, load_task
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_REQUEST, EXIT_NO_PEER, EXIT_PLANNER_LOST = 0, 1, 2, 3, 4
 PRESENCE_TIMEOUT_S = 1.8
-"""How long the client waits, in all, for a planner and an executor before saying one is missing
-(the promise to the user is an answer within 2 s)."""
+"""How long the client waits by default, in all, for a planner and an executor before saying
+one is missing (the promise to the user is an answer within 2 s; ``--wait`` for scripts that
+start a cell on a loaded machine)."""
 MAX_TASK_MAGNITUDE = 1e6
 """Largest magnitude of any number in a task file. Far beyond any arm's reach in m, a force
 in N or a rotation in rad; a larger one (1e300) overflows the planner's spline sampling."""
@@ -76,6 +77,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=positive_float,
         default=1800.0,
         help="give up waiting after this many seconds",
+    )
+    parser.add_argument(
+        "--wait",
+        type=positive_float,
+        default=PRESENCE_TIMEOUT_S,
+        metavar="S",
+        help=f"seconds to look for the planner and the executor (default {PRESENCE_TIMEOUT_S})",
     )
     add_session_arguments(parser, role="operator")
 
@@ -190,8 +198,8 @@ def _run(session: zenoh.Session, args: argparse.Namespace, task: str) -> int:
     sub = session.declare_subscriber(keys.planner_events_all(cell), on_event)
     try:
         _say(f"looking for the planner and the executor on cell {cell!r}")
-        deadline = time.monotonic() + PRESENCE_TIMEOUT_S
-        if not planner.wait_alive(PRESENCE_TIMEOUT_S):
+        deadline = time.monotonic() + args.wait
+        if not planner.wait_alive(args.wait):
             _say(f"touchpath run: no planner on cell {cell!r} (start one: touchpath planner)")
             return EXIT_NO_PEER
         if not executor.wait_alive(max(0.0, deadline - time.monotonic())):

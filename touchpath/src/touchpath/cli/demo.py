@@ -13,7 +13,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from touchpath.cli.services import start_cell, stop_all, touchpath_argv
+from touchpath.cli.services import PEER_WAIT_S, start_cell, stop_all, touchpath_argv
 from touchpath.protocol.liveliness import PeerWatcher
 from touchpath.protocol.session import free_loopback_port, make_config, open_session
 
@@ -49,7 +49,7 @@ def run_task(task: str, args: argparse.Namespace, port: int) -> dict[str, Any]:
     """Run one task through the real client; its summary (or an error record)."""
     argv = touchpath_argv(
         "run", task, "--json", "--seed", str(args.seed), "--method", args.method,
-        "--cell", args.cell, "--port", str(port),
+        "--cell", args.cell, "--port", str(port), "--wait", str(PEER_WAIT_S),
     )  # fmt: skip
     proc = subprocess.run(argv, stdout=subprocess.PIPE, text=True, timeout=1800)
     lines = [ln for ln in proc.stdout.splitlines() if ln.startswith("{")]

@@ -35,6 +35,12 @@ class Service:
         return self.proc.poll() is None
 
 
+PEER_WAIT_S = 10.0
+"""``touchpath run --wait`` for the jobs the demo and the benches start on a cell they have
+just seen come up (wait_for_cell): a fresh client on a loaded two-core machine took more than
+the interactive 1.8 s to link to peers that were running (3 of 90 jobs of one benchmark)."""
+
+
 def touchpath_argv(*args: str) -> list[str]:
     """argv running the `touchpath` CLI with this interpreter (no PATH lookup)."""
     return [sys.executable, "-m", "touchpath.cli", *args]
