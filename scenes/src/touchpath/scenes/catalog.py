@@ -42,9 +42,13 @@ HELDOUT_SCENES: tuple[str, ...] = (
     "tote_tip_feeder",
     "bracket_off_hook",
     "holder_into_tool_fork",
+    "housing_off_pins",
+    "panel_through_guard_window",
+    "block_into_tilted_nest",
 )
 """Scenes written from the docs alone by authors who never saw the planner: three in session 5
 (their failures then shaped session 6's rules, docs/method.md sections 13-14), three in
 session 6 after those rules were fixed (cartridge_out_of_rack's failures then shaped session
-7's corridor, section 15), and three in session 7 after the corridor was fixed
-(scenes/README.md, "Held-out scenes")."""
+7's corridor, section 15), three in session 7 after the corridor was fixed, and three in
+session 8 after the bracket rule (section 16) was fixed (scenes/README.md, "Held-out
+scenes")."""
