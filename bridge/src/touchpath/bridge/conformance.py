@@ -186,6 +186,24 @@ class _Rules:
         assert result.distance_m == 0.0, f"moved {result.distance_m} m before rejecting"
         return f"rejected: {result.reason}"
 
+    def _settled_joints(self, tol_rad: float = 2e-5, span: int = 10) -> list[float]:
+        """The joints once the arm is at rest: two states ``span`` apart in the stream within
+        ``tol_rad`` of each other. A simulated arm is still settling for a while after the
+        previous rule's motion ended (3 mrad were seen), which is not the check's doing; a
+        real arm holding position moves far less than the rule's 1e-4 rad. After
+        ``timeout_s`` the last joints are taken, and the rule judges them."""
+        deadline = time.monotonic() + self.timeout_s
+        prev = self.client.latest_state(self.timeout_s)
+        while time.monotonic() < deadline:
+            later = prev.seq + span
+            now = self.client.wait_state(lambda s, later=later: s.seq >= later, self.timeout_s)
+            pairs = zip(prev.joint_positions, now.joint_positions, strict=True)
+            moved = max(abs(a - b) for a, b in pairs)
+            prev = now
+            if moved < tol_rad:
+                break
+        return list(prev.joint_positions)
+
     def dry_run(self) -> str:
         features = self.client.info(self.timeout_s).features
         if "check" not in features:
@@ -193,7 +211,7 @@ class _Rules:
         base = (
             self.harmless[0] if self.harmless else harmless_trajectory(self.client.latest_state())
         )
-        before = self.client.latest_state(self.timeout_s).joint_positions
+        before = self._settled_joints()
         bad = too_fast_trajectory(base).model_copy(update={"trajectory_id": "conf-check-bad"})
         reply = self.client.check(bad, self.timeout_s)
         assert reply.trajectory_id == bad.trajectory_id, "reply for another trajectory"
