@@ -19,7 +19,7 @@ import numpy as np
 from touchpath.method.contact import Contact
 from touchpath.method.explore import turn_about, unit_or_none
 
-__all__ = ["MOMENT_OPPOSED_COS", "bracketed", "without_bracketed_moments"]
+__all__ = ["MOMENT_OPPOSED_COS", "bracketed", "without_bracketed_moments", "without_moments"]
 
 MOMENT_OPPOSED_COS = -0.8
 """Moments at least this close to opposite (cosine) ask for opposite turns (the bound the
@@ -52,10 +52,15 @@ def bracketed(contacts: Sequence[Contact], reach_m: float, min_rad: float) -> se
     return out
 
 
+def without_moments(contacts: Sequence[Contact], indices: set[int]) -> list[Contact]:
+    """``contacts`` with the moments of those at ``indices`` set to zero; forces and poses
+    kept (the history keeps the measured wrench: this is what the cost sees)."""
+    return [c.with_moment(np.zeros(3)) if k in indices else c for k, c in enumerate(contacts)]
+
+
 def without_bracketed_moments(
     contacts: Sequence[Contact], reach_m: float, min_rad: float
 ) -> list[Contact]:
     """``contacts`` (as the cost sees them) with the moments of those in a bracket
     (:func:`bracketed` with ``reach_m`` and ``min_rad``) set to zero; forces and poses kept."""
-    idx = bracketed(contacts, reach_m, min_rad)
-    return [c.with_moment(np.zeros(3)) if k in idx else c for k, c in enumerate(contacts)]
+    return without_moments(contacts, bracketed(contacts, reach_m, min_rad))

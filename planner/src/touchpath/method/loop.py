@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from touchpath.method.baseline import IK
+from touchpath.method.bracket import without_moments
 from touchpath.method.contact import Contact, contacts_from_json, contacts_to_json
 from touchpath.method.correction import METHODS
 from touchpath.method.errors import PlannerError
@@ -342,10 +343,7 @@ def _turning(st: LoopState, params: MethodParams) -> list[Contact]:
     """The judged contacts (measured axes) with the moments of those the cost sees in a
     bracket (docs/method.md section 16) set to zero: a turn the cost does not ask for says
     nothing about its sense."""
-    gone = bracketed_now(st, params)
-    return [
-        c.with_moment(np.zeros(3)) if k in gone else c for k, c in enumerate(st.judged_contacts())
-    ]
+    return without_moments(st.judged_contacts(), bracketed_now(st, params))
 
 
 def _follow(

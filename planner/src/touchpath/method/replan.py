@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from touchpath.method.baseline import IK
-from touchpath.method.bracket import bracketed, without_bracketed_moments
+from touchpath.method.bracket import bracketed, without_moments
 from touchpath.method.contact import Contact
 from touchpath.method.correction import CorrectionReport, correct
 from touchpath.method.corridor import corridors, paired
@@ -92,13 +92,17 @@ def _bracket_bounds(params: MethodParams) -> tuple[float, float]:
     return 2.0 * params.b_p, params.b_psi
 
 
-def bracketed_now(st: LoopState, params: MethodParams) -> set[int]:
+def bracketed_now(
+    st: LoopState, params: MethodParams, seen: list[Contact] | None = None
+) -> set[int]:
     """Indices of the contacts the cost sees in a bracket (docs/method.md section 16): judged
     on the moments as the cost would see them (turn verdicts applied, each on its
-    exploration axis); none for the baseline, whose cost (29) has no moment."""
+    exploration axis; ``seen``, when the caller has them already); none for the baseline,
+    whose cost (29) has no moment."""
     if not method_explores(st) or len(st.contacts) < 2:
         return set()
-    seen = explored_contacts(st.judged_contacts(), st.axis_modes)
+    if seen is None:
+        seen = explored_contacts(st.judged_contacts(), st.axis_modes)
     return bracketed(seen, *_bracket_bounds(params))
 
 
@@ -108,10 +112,8 @@ def cost_contacts(st: LoopState, params: MethodParams) -> list[Contact]:
     (touchpath.method.explore), and the moments of contacts in a bracket set to zero
     (:func:`bracketed_now`). Corridors (section 15) come on top, in the correction."""
     # The verdict first: exploration then moves on from the axis the verdict left.
-    contacts = explored_contacts(st.judged_contacts(), st.axis_modes)
-    if not method_explores(st):
-        return contacts
-    return without_bracketed_moments(contacts, *_bracket_bounds(params))
+    seen = explored_contacts(st.judged_contacts(), st.axis_modes)
+    return without_moments(seen, bracketed_now(st, params, seen))
 
 
 def _latest_bracketed(st: LoopState, params: MethodParams) -> bool:
