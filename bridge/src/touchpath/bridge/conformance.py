@@ -243,7 +243,10 @@ class _Rules:
 
     def fault_not_cached(self) -> str:
         state = self.client.latest_state(self.timeout_s)
-        traj = harmless_trajectory(state, self.ref_quat_xyzw, self.up_m)
+        # A slow move (4 s for 2 mm): the stop must land while it runs. At the harmless
+        # move's 1 s, a loaded machine once answered the stop after the move had reached.
+        slow = self.up_m / 2.0
+        traj = harmless_trajectory(state, self.ref_quat_xyzw, self.up_m, speed_m_s=slow)
         self.client.send(traj)
         deadline = time.monotonic() + self.timeout_s
         while True:  # until the move is seen executing (or has already ended)
