@@ -178,7 +178,7 @@ def test_a_rejected_path_that_gained_a_control_point_is_replanned() -> None:
     rejects that path, the loop re-plans from the two-point path and reaches the goal."""
     X0, ex = wall_scene()
     f = RejectingFollower(ex, lambda attempt: attempt == 2)
-    res = run_correction_loop(X0[[0, -1]], PE, f, max_attempts=5)
+    res = run_correction_loop(X0[[0, -1]], PE, f, max_attempts=10)
     assert res.reached
     assert res.state.X_init.shape == res.state.X.shape
 

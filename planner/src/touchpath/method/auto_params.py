@@ -157,5 +157,7 @@ def auto_params(
         d_g=0.01,
         # The rule needs a size that is not itself made of lever arms (contacts) or a guess.
         min_lever_m=MIN_LEVER_FRACTION * L if own else 0.0,
+        # Section 17's turn limit is for Table 1's presets: on the auto scenes it lost runs.
+        limit_turn_step=False,
     )
     return base.replace(**overrides) if overrides else base

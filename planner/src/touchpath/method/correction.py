@@ -21,6 +21,7 @@ from touchpath.method.guards import check_guards, guard_penalty, no_guards
 from touchpath.method.insertion import decide_insertion, insert_control_point
 from touchpath.method.optimizer import BACKENDS, Backend, Optimizer, initial_simplex, make_optimizer
 from touchpath.method.params import MethodParams
+from touchpath.method.turn_step import limit_turn, turn_limit_rad
 
 if TYPE_CHECKING:
     from touchpath.method.cost_jit import JitCost
@@ -36,14 +37,16 @@ METHODS: tuple[str, ...] = ("proposed", "baseline")
 @dataclass(frozen=True)
 class CorrectionReport:
     """What one correction did. X, X_init (N', 6): control points after optimisation and
-    insertion; cost_* are L of (7) at the start point and at the optimum (before insertion);
+    insertion; cost_* are L of (7) at the start point and at the optimum (its step shortened
+    by the turn limit, before insertion);
     insert_index is the new point's row in X when ``inserted`` (for a two-point path, the
     midpoint added before optimising, unless 4.5 then inserts another)."""
 
     X: Array
     X_init: Array
     X_opt: Array
-    """(N, 6) the optimum before any insertion (same rows as the X corrected)."""
+    """(N, 6) the optimum before any insertion (same rows as the X corrected), its step
+    shortened by the turn limit (``turn_share``)."""
     cost_before: float
     cost_after: float
     nfev: int
@@ -54,6 +57,9 @@ class CorrectionReport:
     e_max: float
     seconds: float
     method: str
+    turn_share: float = 1.0
+    """Share of the optimiser's step kept so that no control point turns by more than
+    touchpath.method.turn_step.turn_limit_rad (1.0: the full step; docs/method.md §17)."""
 
 
 def build_method_cost(
@@ -139,7 +145,9 @@ def correct(
     in the form the optimiser's ``backend`` names. With only start and
     goal (N = 2) there is nothing to move, so the segment's midpoint is inserted first (into
     X and X_init). Afterwards the insertion test of 4.5 may add one point
-    (``params.insertion`` and ``insertion``). ``guards`` (K, 10): rows of
+    (``params.insertion`` and ``insertion``), tested on the optimum after the proposed
+    method's turn limit has shortened its step (``params.limit_turn_step``,
+    touchpath.method.turn_step, docs/method.md §17). ``guards`` (K, 10): rows of
     :mod:`touchpath.method.guards` (refused poses, workspace, departure floor, corridors) added
     to the objective; none gives the paper's cost exactly.
     """
@@ -170,7 +178,14 @@ def correct(
         xatol=params.xatol,
     )
     cost_before = float(cost(z0))
+    cost_after = float(res.fun)
     X_new = cost.unpack(res.x)
+    share = 1.0
+    if method == "proposed" and params.limit_turn_step:
+        asked = contacts[-1].moment if contacts else None
+        X_new, share = limit_turn(X, X_new, turn_limit_rad(params), asked)
+        if share < 1.0:
+            cost_after = float(cost(cost.pack(X_new)))
     X_opt = X_new.copy()
     if params.insertion and insertion:
         decision = decide_insertion(X_new, contacts, params)
@@ -183,7 +198,7 @@ def correct(
         X_init=X_init,
         X_opt=X_opt,
         cost_before=cost_before,
-        cost_after=float(res.fun),
+        cost_after=cost_after,
         nfev=res.nfev,
         nit=res.nit,
         converged=res.converged,
@@ -192,4 +207,5 @@ def correct(
         e_max=float(e_max),
         seconds=time.perf_counter() - t0,
         method=method,
+        turn_share=share,
     )

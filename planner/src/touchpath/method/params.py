@@ -66,6 +66,10 @@ class MethodParams:
     # Ours (docs/method.md section 11): a contact whose moment's lever arm |n| / |f| is below
     # this (m) gives no orientation term. 0 keeps every moment, as the paper does.
     min_lever_m: float = 0.0
+    # Ours (section 17): the proposed method's step is shortened so that no control point
+    # turns by more than the turn h^psi asks for (touchpath.method.turn_step). False: the
+    # paper's full step.
+    limit_turn_step: bool = True
 
     def __post_init__(self) -> None:
         alpha = tuple(float(a) for a in self.alpha)

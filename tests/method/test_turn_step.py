@@ -1,0 +1,127 @@
+"""Turns nobody asked for, limited to what a contact asks for (docs/method.md section 17):
+the limit's value, which turns count, the shortened step, and that a bar touched next to its
+fixed start is no longer rolled and pitched far past the limit, while a bar that must turn a
+radian about the contact's moment to pass a slot still does."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from touchpath.bench.kinematic_scenes import slot_scene
+from touchpath.method.contact import Contact
+from touchpath.method.correction import correct
+from touchpath.method.cost import h_psi
+from touchpath.method.errors import PlannerError
+from touchpath.method.explore import rotation_change
+from touchpath.method.loop import run_correction_loop
+from touchpath.method.params import preset
+from touchpath.method.turn_step import H_PSI_SATISFIED, limit_turn, turn_limit_rad, unasked_turn
+
+# Part extraction's taught path (Table 1 (c)): a bar in a cubby, pulled out through a window.
+X_TAUGHT = np.array(
+    [
+        [0.62, 0.1, 0.1, 0, 0, 0],
+        [0.47, 0.04, 0.17, 0, 0, 0],
+        [0.37, -0.3, 0.12, 0, 0, 0],
+    ]
+)
+PARAMS = preset("part_extraction")
+# The bar's long side pressed flat on the back of the right post, 6 cm from the start: pushed
+# back into the cubby (+x, friction -z) and turned about -z (simulator, seed 0).
+POST = Contact([0.565, 0.111, 0.136, 0, 0, 0], [18.95, 0.012, -3.778, -0.145, -0.123, -0.74])
+
+
+def test_the_limit_is_the_turn_at_which_h_psi_asks_for_nothing_more() -> None:
+    """turn_limit_rad is where h^psi (17) has fallen to H_PSI_SATISFIED: 0.33 rad for Table
+    1's a_psi = 20 and b_psi = 0.1, and it follows those two parameters."""
+    lim = turn_limit_rad(PARAMS)
+    assert lim == pytest.approx(0.1 + math.log(99.0) / 20.0)
+    assert float(h_psi(lim, PARAMS.a_psi, PARAMS.b_psi)) == pytest.approx(H_PSI_SATISFIED)
+    wider = PARAMS.replace(b_psi=0.2, a_psi=10.0)
+    assert float(h_psi(turn_limit_rad(wider), 10.0, 0.2)) == pytest.approx(H_PSI_SATISFIED)
+
+
+def test_a_step_within_the_limit_is_kept_whole() -> None:
+    """A step whose control points turn by less than the limit comes back unchanged, share 1."""
+    X_to = X_TAUGHT.copy()
+    X_to[1] += [0.05, -0.02, 0.01, 0.0, 0.0, -0.2]
+    X, share = limit_turn(X_TAUGHT, X_to, 0.33)
+    assert share == 1.0
+    np.testing.assert_array_equal(X, X_to)
+
+
+def test_a_longer_turn_is_cut_to_the_limit_with_positions_on_the_same_line() -> None:
+    """A step turning the via point 1 rad is shortened so that it turns by the limit, and its
+    position moves by the same share of its step (the path stays on the optimiser's line)."""
+    X_to = X_TAUGHT.copy()
+    X_to[1] += [-0.1, -0.1, -0.1, 0.2, 0.0, -0.98]
+    X, share = limit_turn(X_TAUGHT, X_to, 0.33)
+    assert 0.2 < share < 0.5
+    assert rotation_change(X_TAUGHT, X) == pytest.approx(0.33, abs=1e-6)
+    np.testing.assert_allclose(X, X_TAUGHT + share * (X_to - X_TAUGHT), atol=1e-12)
+
+
+def test_only_the_turn_about_the_moment_in_its_sense_is_free() -> None:
+    """A 1 rad yaw about -z is asked for by a moment about -z and kept whole; asked for by a
+    moment about +z (the other sense) or about x it is cut to the limit; a roll added to the
+    asked yaw is what counts against the limit."""
+    X_to = X_TAUGHT.copy()
+    X_to[1, 5] = -1.0
+    assert limit_turn(X_TAUGHT, X_to, 0.33, [0.0, 0.0, -2.0])[1] == 1.0
+    for other in ([0.0, 0.0, 2.0], [1.0, 0.0, 0.0], None, [0.0, 0.0, 0.0]):
+        X, share = limit_turn(X_TAUGHT, X_to, 0.33, other)
+        assert share < 0.5
+        assert unasked_turn(X_TAUGHT, X, other) == pytest.approx(0.33, abs=1e-6)
+    X_to[1, 3] = 0.5
+    assert unasked_turn(X_TAUGHT, X_to, [0.0, 0.0, -1.0]) == pytest.approx(0.5, abs=0.06)
+    X, _ = limit_turn(X_TAUGHT, X_to, 0.33, [0.0, 0.0, -1.0])
+    assert unasked_turn(X_TAUGHT, X, [0.0, 0.0, -1.0]) == pytest.approx(0.33, abs=1e-6)
+
+
+def test_bad_paths_and_limits_are_refused() -> None:
+    """Paths of different shapes and a limit that is not a positive number are errors."""
+    with pytest.raises(PlannerError, match="both be"):
+        limit_turn(X_TAUGHT, X_TAUGHT[:2], 0.3)
+    for bad in (0.0, -0.1, float("nan")):
+        with pytest.raises(PlannerError, match="turn limit"):
+            limit_turn(X_TAUGHT, X_TAUGHT, bad)
+
+
+def test_a_contact_next_to_the_fixed_start_no_longer_swings_the_bar_across() -> None:
+    """For poses 6 cm from the fixed start to turn, the paper's full step rolls and pitches
+    the only via point by more than twice the limit, about axes the moment (mostly -z) does
+    not ask for; with the limit no control point turns further than the limit other than
+    about the moment, and the cost reported is the shortened step's."""
+    full = correct(X_TAUGHT, X_TAUGHT, [POST], PARAMS.replace(limit_turn_step=False))
+    limited = correct(X_TAUGHT, X_TAUGHT, [POST], PARAMS)
+    lim = turn_limit_rad(PARAMS)
+    assert full.turn_share == 1.0
+    assert unasked_turn(X_TAUGHT, full.X_opt, POST.moment) > 2.0 * lim
+    assert limited.turn_share < 0.5
+    assert unasked_turn(X_TAUGHT, limited.X_opt, POST.moment) <= lim + 1e-9
+    assert limited.cost_before > limited.cost_after > full.cost_after
+
+
+def test_a_bar_that_must_turn_a_radian_through_a_slot_still_does() -> None:
+    """The kinematic slot (a bar passes only once turned more than 55 degrees about z)
+    is passed within 20 attempts with the limit on, and the bar ends up turned about z by
+    more than 0.9 rad: the turn about the contact's moment is not limited."""
+    X0, executor = slot_scene()
+    res = run_correction_loop(X0, PARAMS, executor, max_attempts=20)
+    assert res.reached
+    assert np.abs(res.state.X[1:-1, 5]).max() > 0.9
+
+
+def test_a_correction_that_turns_little_is_the_papers() -> None:
+    """A contact without a moment (a push straight back) asks for no turn: the correction
+    with the limit is exactly the one without it."""
+    push = Contact([0.563, 0.111, 0.138, 0, 0, 0], [20.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    with_limit = correct(X_TAUGHT, X_TAUGHT, [push], PARAMS)
+    without = correct(X_TAUGHT, X_TAUGHT, [push], PARAMS.replace(limit_turn_step=False))
+    assert rotation_change(X_TAUGHT, without.X_opt) <= turn_limit_rad(PARAMS)
+    assert with_limit.turn_share == 1.0
+    np.testing.assert_array_equal(with_limit.X, without.X)
+    assert with_limit.cost_after == without.cost_after
