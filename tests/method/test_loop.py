@@ -15,6 +15,7 @@ from touchpath.method.loop import FollowOutcome, LoopEvent, LoopState, run_corre
 from touchpath.method.params import preset
 
 PE = preset("part_extraction")
+PAPER_STEP = PE.replace(limit_turn_step=False)
 
 
 def test_wall_across_the_path_is_cleared_by_moving_position_within_5_attempts() -> None:
@@ -31,13 +32,14 @@ def test_wall_across_the_path_is_cleared_by_moving_position_within_5_attempts() 
 
 def test_slot_is_passed_with_orientation_terms_and_not_without() -> None:
     """A bar that only fits through a slot once turned reaches the goal within 20 attempts
-    with the orientation terms on; with w_1^o = 0 it does not."""
+    with the paper's orientation terms on; with w_1^o = 0 it does not. The paper's full
+    step: with section 17's turn limit this slot is not passed (docs/method.md section 17)."""
     X0, executor = slot_scene()
-    on = run_correction_loop(X0, PE, executor, max_attempts=20)
+    on = run_correction_loop(X0, PAPER_STEP, executor, max_attempts=20)
     assert on.reached and on.attempts <= 20
     assert np.linalg.norm(on.state.X[1:-1, 3:], axis=1).max() > 0.9  # turned about 55 deg+
     X0, executor = slot_scene()
-    off = run_correction_loop(X0, PE.replace(w1_o=0.0), executor, max_attempts=20)
+    off = run_correction_loop(X0, PAPER_STEP.replace(w1_o=0.0), executor, max_attempts=20)
     assert not off.reached and off.state.status == "gave_up" and off.attempts == 20
 
 

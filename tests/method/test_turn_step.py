@@ -1,7 +1,6 @@
-"""Turns nobody asked for, limited to what a contact asks for (docs/method.md section 17):
-the limit's value, which turns count, the shortened step, and that a bar touched next to its
-fixed start is no longer rolled and pitched far past the limit, while a bar that must turn a
-radian about the contact's moment to pass a slot still does."""
+"""Turn steps no larger than a contact asks for (docs/method.md section 17): the limit's
+value, the shortened step, and that a bar touched next to its fixed start is no longer rolled
+and pitched far past the limit in one correction."""
 
 from __future__ import annotations
 
@@ -10,15 +9,13 @@ import math
 import numpy as np
 import pytest
 
-from touchpath.bench.kinematic_scenes import slot_scene
 from touchpath.method.contact import Contact
 from touchpath.method.correction import correct
 from touchpath.method.cost import h_psi
 from touchpath.method.errors import PlannerError
 from touchpath.method.explore import rotation_change
-from touchpath.method.loop import run_correction_loop
 from touchpath.method.params import preset
-from touchpath.method.turn_step import H_PSI_SATISFIED, limit_turn, turn_limit_rad, unasked_turn
+from touchpath.method.turn_step import H_PSI_SATISFIED, limit_turn, turn_limit_rad
 
 # Part extraction's taught path (Table 1 (c)): a bar in a cubby, pulled out through a window.
 X_TAUGHT = np.array(
@@ -64,23 +61,6 @@ def test_a_longer_turn_is_cut_to_the_limit_with_positions_on_the_same_line() -> 
     np.testing.assert_allclose(X, X_TAUGHT + share * (X_to - X_TAUGHT), atol=1e-12)
 
 
-def test_only_the_turn_about_the_moment_in_its_sense_is_free() -> None:
-    """A 1 rad yaw about -z is asked for by a moment about -z and kept whole; asked for by a
-    moment about +z (the other sense) or about x it is cut to the limit; a roll added to the
-    asked yaw is what counts against the limit."""
-    X_to = X_TAUGHT.copy()
-    X_to[1, 5] = -1.0
-    assert limit_turn(X_TAUGHT, X_to, 0.33, [0.0, 0.0, -2.0])[1] == 1.0
-    for other in ([0.0, 0.0, 2.0], [1.0, 0.0, 0.0], None, [0.0, 0.0, 0.0]):
-        X, share = limit_turn(X_TAUGHT, X_to, 0.33, other)
-        assert share < 0.5
-        assert unasked_turn(X_TAUGHT, X, other) == pytest.approx(0.33, abs=1e-6)
-    X_to[1, 3] = 0.5
-    assert unasked_turn(X_TAUGHT, X_to, [0.0, 0.0, -1.0]) == pytest.approx(0.5, abs=0.06)
-    X, _ = limit_turn(X_TAUGHT, X_to, 0.33, [0.0, 0.0, -1.0])
-    assert unasked_turn(X_TAUGHT, X, [0.0, 0.0, -1.0]) == pytest.approx(0.33, abs=1e-6)
-
-
 def test_bad_paths_and_limits_are_refused() -> None:
     """Paths of different shapes and a limit that is not a positive number are errors."""
     with pytest.raises(PlannerError, match="both be"):
@@ -92,27 +72,17 @@ def test_bad_paths_and_limits_are_refused() -> None:
 
 def test_a_contact_next_to_the_fixed_start_no_longer_swings_the_bar_across() -> None:
     """For poses 6 cm from the fixed start to turn, the paper's full step rolls and pitches
-    the only via point by more than twice the limit, about axes the moment (mostly -z) does
-    not ask for; with the limit no control point turns further than the limit other than
-    about the moment, and the cost reported is the shortened step's."""
+    the only via point by more than twice the limit (the moment is mostly about -z); with
+    the limit no control point turns further than it, and the cost reported is the
+    shortened step's."""
     full = correct(X_TAUGHT, X_TAUGHT, [POST], PARAMS.replace(limit_turn_step=False))
     limited = correct(X_TAUGHT, X_TAUGHT, [POST], PARAMS)
     lim = turn_limit_rad(PARAMS)
     assert full.turn_share == 1.0
-    assert unasked_turn(X_TAUGHT, full.X_opt, POST.moment) > 2.0 * lim
+    assert rotation_change(X_TAUGHT, full.X_opt) > 2.0 * lim
     assert limited.turn_share < 0.5
-    assert unasked_turn(X_TAUGHT, limited.X_opt, POST.moment) <= lim + 1e-9
+    assert rotation_change(X_TAUGHT, limited.X_opt) <= lim + 1e-9
     assert limited.cost_before > limited.cost_after > full.cost_after
-
-
-def test_a_bar_that_must_turn_a_radian_through_a_slot_still_does() -> None:
-    """The kinematic slot (a bar passes only once turned more than 55 degrees about z)
-    is passed within 20 attempts with the limit on, and the bar ends up turned about z by
-    more than 0.9 rad: the turn about the contact's moment is not limited."""
-    X0, executor = slot_scene()
-    res = run_correction_loop(X0, PARAMS, executor, max_attempts=20)
-    assert res.reached
-    assert np.abs(res.state.X[1:-1, 5]).max() > 0.9
 
 
 def test_a_correction_that_turns_little_is_the_papers() -> None:

@@ -182,8 +182,7 @@ def correct(
     X_new = cost.unpack(res.x)
     share = 1.0
     if method == "proposed" and params.limit_turn_step:
-        asked = contacts[-1].moment if contacts else None
-        X_new, share = limit_turn(X, X_new, turn_limit_rad(params), asked)
+        X_new, share = limit_turn(X, X_new, turn_limit_rad(params))
         if share < 1.0:
             cost_after = float(cost(cost.pack(X_new)))
     X_opt = X_new.copy()
