@@ -96,6 +96,19 @@ def _final_points(store: Path, run_id: str) -> np.ndarray:
     return np.asarray(state["X"])
 
 
+def _ends(store: Path, run_id: str) -> dict[int, float]:
+    """Per attempt of a run, the share of its trajectory's time the arm moved before it
+    stopped (the contact's time over the trajectory's duration; 1.0 for the goal)."""
+    with RunStore(store) as s:
+        duration = {t["attempt"]: float(t["times"][-1]) for t in s.trajectories(run_id)}
+        results = s.results(run_id)
+    ends = {}
+    for r in results:
+        contact = r.get("contact")
+        ends[r["attempt"]] = 1.0 if not contact else contact["time_s"] / duration[r["attempt"]]
+    return ends
+
+
 def _run_id(seen: list[str]) -> str:
     return next(line.split()[1] for line in seen if line.endswith("accepted"))
 
@@ -108,6 +121,7 @@ def test_planner_killed_during_motion_resumes_to_the_same_path(cell: Cell) -> No
     assert code == 0 and ref is not None, f"{reference.seen}\n{cell.log_tail()}"
     X_ref = _final_points(cell.store, ref["run_id"])
     attempts = int(ref["attempts"])
+    ends = _ends(cell.store, ref["run_id"])
     rng = random.Random(11)
     finished = 0
     moments = []
@@ -117,7 +131,9 @@ def test_planner_killed_during_motion_resumes_to_the_same_path(cell: Cell) -> No
         try:
             for trial in range(KILLS):
                 attempt = rng.randint(1, attempts)
-                progress = rng.uniform(0.05, 0.9)
+                # Within the stretch the attempt moves before its contact (a random share of
+                # it), since an attempt that stops at a contact never gets further.
+                progress = rng.uniform(0.05, 0.9) * ends[attempt]
                 client = cell.client(WALL, "--json", "--seed", SEED)
                 try:
                     client.wait_line("accepted", timeout_s=60)

@@ -9,11 +9,13 @@ import math
 import numpy as np
 import pytest
 
+from touchpath.bench.kinematic_scenes import slot_scene
 from touchpath.method.contact import Contact
 from touchpath.method.correction import correct
 from touchpath.method.cost import h_psi
 from touchpath.method.errors import PlannerError
 from touchpath.method.explore import rotation_change
+from touchpath.method.loop import run_correction_loop
 from touchpath.method.params import preset
 from touchpath.method.turn_step import H_PSI_SATISFIED, limit_turn, turn_limit_rad
 
@@ -95,3 +97,25 @@ def test_a_correction_that_turns_little_is_the_papers() -> None:
     assert with_limit.turn_share == 1.0
     np.testing.assert_array_equal(with_limit.X, without.X)
     assert with_limit.cost_after == without.cost_after
+
+
+def test_no_correction_in_the_loop_turns_a_control_point_past_the_limit() -> None:
+    """In the loop on the kinematic slot (the first contact a 100 N head-on push with an 18
+    N m moment), every corrected path turns each control point of the path before it by at
+    most the limit, and the attempt records say how much of each step was kept."""
+    X0, executor = slot_scene()
+    paths: list[np.ndarray] = []
+    res = run_correction_loop(
+        X0,
+        PARAMS,
+        executor,
+        max_attempts=4,
+        on_event=lambda e: paths.append(e.state.X.copy()) if e.kind == "corrected" else None,
+    )
+    before = [X0, *paths[:-1]]
+    lim = turn_limit_rad(PARAMS)
+    for old, new in zip(before, paths, strict=True):
+        if old.shape == new.shape:
+            assert rotation_change(old, new) <= lim + 1e-9
+    shares = [r.turn_share for r in res.state.history if r.turn_share is not None]
+    assert len(shares) == res.corrections and min(shares) < 1.0

@@ -122,6 +122,8 @@ class AttemptRecord:
     inserted: bool = False
     insert_index: int | None = None
     e_max: float | None = None
+    turn_share: float | None = None
+    """Share of the optimiser's step the correction kept (docs/method.md §17; 1.0 whole)."""
     rejected: bool = False
     """The executor refused this path before moving (not counted as an attempt)."""
     replans: int = 0
@@ -330,7 +332,7 @@ def run_correction_loop(
         rec.nfev, rec.seconds = rep.nfev, rep.seconds
         if rep.inserted:  # else keep a point the repeat rule inserted (_insert_at_contact)
             rec.inserted, rec.insert_index = True, rep.insert_index
-        rec.e_max = rep.e_max
+        rec.e_max, rec.turn_share = rep.e_max, rep.turn_share
         st.X, st.X_init = rep.X, rep.X_init
         st.phase = "follow"
         st.attempt += 1

@@ -211,7 +211,15 @@ class _Progress:
                 cost_before=rec.cost_before,
                 cost_after=rec.cost_after,
                 optimisation_s=rec.seconds,
-                message=(f"nfev {rec.nfev}" + (", control point inserted" if rec.inserted else "")),
+                message=(
+                    f"nfev {rec.nfev}"
+                    + (", control point inserted" if rec.inserted else "")
+                    + (
+                        f", step cut to {100 * rec.turn_share:.0f} % by the turn limit"
+                        if rec.turn_share is not None and rec.turn_share < 1.0
+                        else ""
+                    )
+                ),
             )
 
 
