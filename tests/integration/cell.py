@@ -104,8 +104,10 @@ class Client:
 
     def _read(self) -> None:
         assert self.proc.stderr is not None
-        for line in self.proc.stderr:
-            self.lines.put((time.monotonic(), line.rstrip("\n")))
+        # finish()'s communicate() reads the same pipe and closes it: the loop ends there.
+        with contextlib.suppress(ValueError, OSError):
+            for line in self.proc.stderr:
+                self.lines.put((time.monotonic(), line.rstrip("\n")))
 
     def wait_line(self, needle: str, timeout_s: float) -> float:
         """Wait for a progress line containing ``needle``; returns its arrival time."""
