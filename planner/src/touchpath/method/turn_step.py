@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
 
 from touchpath.method.errors import PlannerError
 from touchpath.method.explore import rotation_change
@@ -55,10 +56,16 @@ def limit_turn(X_from: Array, X_to: Array, limit_rad: float) -> tuple[Array, flo
         raise PlannerError(f"the turn limit must be > 0 rad, got {limit_rad}")
     if rotation_change(X_from, X_to) <= limit_rad:
         return X_to.copy(), 1.0
+    # rotation_change's arithmetic, with X_from's inverse built once for the whole bisection.
+    back = Rotation.from_rotvec(X_from[:, 3:]).inv()
+
+    def turn(X: Array) -> float:
+        return float(np.max((Rotation.from_rotvec(X[:, 3:]) * back).magnitude()))
+
     lo, hi = 0.0, 1.0  # lo: within the limit; hi: beyond it
     for _ in range(40):
         mid = 0.5 * (lo + hi)
-        if rotation_change(X_from, X_from + mid * (X_to - X_from)) <= limit_rad:
+        if turn(X_from + mid * (X_to - X_from)) <= limit_rad:
             lo = mid
         else:
             hi = mid
