@@ -51,9 +51,9 @@ def test_baseline_needs_an_ik() -> None:
 
 def test_baseline_fails_the_slot_within_10_attempts_where_the_proposed_method_passes() -> None:
     """On the slot that needs a turn, the baseline has not reached the goal after 10
-    attempts, while the proposed method (the paper's, full steps: section 17's turn limit
-    does not pass this slot) reaches it within 20."""
-    params = preset("part_extraction", limit_turn_step=False)
+    attempts, while the proposed method (the paper's: full steps from one start; with
+    section 17's turn limit this slot is not passed) reaches it within 20."""
+    params = preset("part_extraction", limit_turn_step=False, moment_start=False)
     X0, executor = slot_scene(ik=cartesian_ik)
     base = run_correction_loop(
         X0, params, executor, method="baseline", ik=cartesian_ik, max_attempts=10
@@ -78,7 +78,7 @@ def test_baseline_with_the_paper_arms_ik_fails_the_slot_where_the_proposed_metho
         if r.ok[0]
     )
     ik = PathIK(arm, seed)
-    params = preset("part_extraction", limit_turn_step=False)
+    params = preset("part_extraction", limit_turn_step=False, moment_start=False)
     X0, executor = slot_scene_for_arm(ik=ik)
     base = run_correction_loop(X0, params, executor, method="baseline", ik=ik, max_attempts=10)
     assert not base.reached and base.corrections == 10

@@ -15,7 +15,7 @@ from touchpath.method.loop import FollowOutcome, LoopEvent, LoopState, run_corre
 from touchpath.method.params import preset
 
 PE = preset("part_extraction")
-PAPER_STEP = PE.replace(limit_turn_step=False)
+PAPER_STEP = PE.replace(limit_turn_step=False, moment_start=False)
 
 
 def test_wall_across_the_path_is_cleared_by_moving_position_within_5_attempts() -> None:

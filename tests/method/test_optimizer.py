@@ -37,7 +37,8 @@ def _check_paper_settings(maxfev: int, fatol: float, xatol: float, sim: np.ndarr
 
 def test_default_optimizer_gets_paper_budget_and_tolerances(monkeypatch) -> None:
     """correct() with default params runs the compiled Nelder-Mead on the compiled cost with
-    maxfev = 2000 D, fatol = xatol = 1e-4 and a per-kind simplex (D = 2 via points)."""
+    maxfev = 2000 D, fatol = xatol = 1e-4 and a per-kind simplex (D = 2 via points), from
+    each of its two starts (the path, and the path turned about the moment: section 18)."""
     calls: list[tuple[Any, ...]] = []
     real = nelder_mead_jit.nelder_mead
 
@@ -52,15 +53,17 @@ def test_default_optimizer_gets_paper_budget_and_tolerances(monkeypatch) -> None
     X = _line(4)
     c = Contact(np.r_[0.2, 0, 0.3, 0, 0, 0], [-10, 0, 0, 0, 0, 1.0])
     rep = correct(X, X, [c], preset("part_extraction"))
-    assert len(calls) == 1 and not scipy_calls
-    sim, maxfev, fatol, xatol = calls[0]
-    _check_paper_settings(maxfev, fatol, xatol, sim)
+    assert len(calls) == 2 and not scipy_calls
+    for sim, maxfev, fatol, xatol in calls:
+        _check_paper_settings(maxfev, fatol, xatol, sim)
+    assert rep.nfev <= 2 * 4000
     assert rep.nfev <= 4000 and rep.cost_after < rep.cost_before
 
 
 def test_nelder_mead_is_called_with_paper_budget_and_tolerances(monkeypatch) -> None:
     """With optimizer="scipy", correct() calls scipy.optimize.minimize(method="Nelder-Mead")
-    with maxfev = 2000 D, fatol = xatol = 1e-4 and a per-kind initial simplex (D = 2)."""
+    with maxfev = 2000 D, fatol = xatol = 1e-4 and a per-kind initial simplex (D = 2), once
+    per start (section 18: the path, and the path turned about the moment)."""
     calls: list[dict[str, Any]] = []
     real = scipy.optimize.minimize
 
@@ -72,12 +75,12 @@ def test_nelder_mead_is_called_with_paper_budget_and_tolerances(monkeypatch) -> 
     X = _line(4)
     c = Contact(np.r_[0.2, 0, 0.3, 0, 0, 0], [-10, 0, 0, 0, 0, 1.0])
     rep = correct(X, X, [c], preset("part_extraction", optimizer="scipy"))
-    assert len(calls) == 1
-    kw = calls[0]
-    assert kw["method"] == "Nelder-Mead"
-    opts = kw["options"]
-    _check_paper_settings(opts["maxfev"], opts["fatol"], opts["xatol"], opts["initial_simplex"])
-    assert rep.nfev <= 4000 and rep.cost_after < rep.cost_before
+    assert len(calls) == 2
+    for kw in calls:
+        assert kw["method"] == "Nelder-Mead"
+        opts = kw["options"]
+        _check_paper_settings(opts["maxfev"], opts["fatol"], opts["xatol"], opts["initial_simplex"])
+    assert rep.nfev <= 2 * 4000 and rep.cost_after < rep.cost_before
 
 
 def test_matlab_simplex_is_five_percent_or_tiny() -> None:
@@ -112,10 +115,11 @@ def test_moment_makes_the_via_point_turn_about_its_axis_only_with_per_kind_steps
 ) -> None:
     """From a via point at zero orientation, one contact with a moment about z: with steps
     per variable kind the optimiser turns the point about z by more than b_psi; with MATLAB's
-    default simplex it barely turns it at all (docs/method.md section 3's toy)."""
+    default simplex it barely turns it at all (docs/method.md section 3's toy; one start, as
+    the paper's: section 18's second start would turn it whatever the simplex)."""
     X = _line(3)
     contact = Contact(np.r_[0.3, 0, 0.3, 0, 0, 0], [-10, 0, 0, 0, 0, 2.0])
-    params = preset("part_extraction", simplex=simplex, insertion=False)
+    params = preset("part_extraction", simplex=simplex, insertion=False, moment_start=False)
     r = correct(X, X, [contact], params).X[1, 3:]
     psi = float(np.linalg.norm(r))
     if simplex == "per_kind":

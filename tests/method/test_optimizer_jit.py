@@ -104,8 +104,8 @@ def test_default_correction_is_scipys_nelder_mead_on_the_compiled_cost() -> None
     X[:, 0] = np.linspace(0.0, 0.6, 4)
     X[:, 2] = 0.3
     c = Contact(np.r_[0.2, 0, 0.3, 0, 0, 0], [-10, 0, 0, 0, 0, 1.0])
-    # The paper's full step: the optimiser's own optimum (section 17's limit off).
-    params = preset("part_extraction", insertion=False, limit_turn_step=False)
+    # The paper's full step from its one start: the optimiser's own optimum (sections 17, 18 off).
+    params = preset("part_extraction", insertion=False, limit_turn_step=False, moment_start=False)
     rep = correct(X, X, [c], params)
     jit = build_jit_cost(X, [c], params)
     res = ScipyNelderMead().minimize(

@@ -157,7 +157,9 @@ def auto_params(
         d_g=0.01,
         # The rule needs a size that is not itself made of lever arms (contacts) or a guess.
         min_lever_m=MIN_LEVER_FRACTION * L if own else 0.0,
-        # Section 17's turn limit is for Table 1's presets: on the auto scenes it lost runs.
+        # Sections 17 and 18 (the turn limit, the start turned about the moment) are for
+        # Table 1's presets: on the auto scenes each lost runs.
         limit_turn_step=False,
+        moment_start=False,
     )
     return base.replace(**overrides) if overrides else base

@@ -19,6 +19,7 @@ from touchpath.method.cost_kernel import CostFunction, build_cost
 from touchpath.method.errors import PlannerError
 from touchpath.method.guards import check_guards, guard_penalty, no_guards
 from touchpath.method.insertion import decide_insertion, insert_control_point
+from touchpath.method.moment_start import moment_start, start_turn_rad
 from touchpath.method.optimizer import BACKENDS, Backend, Optimizer, initial_simplex, make_optimizer
 from touchpath.method.params import MethodParams
 from touchpath.method.turn_step import limit_turn, turn_limit_rad
@@ -60,6 +61,9 @@ class CorrectionReport:
     turn_share: float = 1.0
     """Share of the optimiser's step kept so that no control point turns by more than
     touchpath.method.turn_step.turn_limit_rad (1.0: the full step; docs/method.md §17)."""
+    turned_start: bool = False
+    """The optimum came from the second start, turned about the newest contact's moment
+    (touchpath.method.moment_start, docs/method.md §18); nfev and nit count both starts."""
 
 
 def build_method_cost(
@@ -177,6 +181,23 @@ def correct(
         fatol=params.fatol,
         xatol=params.xatol,
     )
+    nfev, nit, turned_start = res.nfev, res.nit, False
+    X_turned = (
+        moment_start(X, contacts, start_turn_rad(params))
+        if method == "proposed" and params.moment_start
+        else None
+    )
+    if X_turned is not None:
+        res2 = opt.minimize(
+            cost,
+            initial_simplex(cost.pack(X_turned), params),
+            maxfev=params.maxfev_per_dof * d,
+            fatol=params.fatol,
+            xatol=params.xatol,
+        )
+        nfev, nit = nfev + res2.nfev, nit + res2.nit
+        if res2.fun < res.fun:
+            res, turned_start = res2, True
     cost_before = float(cost(z0))
     cost_after = float(res.fun)
     X_new = cost.unpack(res.x)
@@ -198,8 +219,8 @@ def correct(
         X_opt=X_opt,
         cost_before=cost_before,
         cost_after=cost_after,
-        nfev=res.nfev,
-        nit=res.nit,
+        nfev=nfev,
+        nit=nit,
         converged=res.converged,
         inserted=inserted,
         insert_index=index,
@@ -207,4 +228,5 @@ def correct(
         seconds=time.perf_counter() - t0,
         method=method,
         turn_share=share,
+        turned_start=turned_start,
     )

@@ -70,6 +70,10 @@ class MethodParams:
     # turns by more than the turn h^psi asks for (touchpath.method.turn_step). False: the
     # paper's full step.
     limit_turn_step: bool = True
+    # Ours (section 18): the proposed method's optimiser also starts from the path turned
+    # about the newest contact's moment and keeps the lower minimum
+    # (touchpath.method.moment_start). False: the paper's single start.
+    moment_start: bool = True
 
     def __post_init__(self) -> None:
         alpha = tuple(float(a) for a in self.alpha)
