@@ -86,7 +86,6 @@ def test_the_second_start_finds_the_turn_that_frees_the_bar() -> None:
     assert abs(float(t1 @ AXIS)) < 0.5 * float(np.linalg.norm(t1))
     assert float(t2 @ AXIS) > 0.9 * float(np.linalg.norm(t2)) > 0.5
     assert both.cost_after < 0.6 * single.cost_after
-    assert both.nfev > single.nfev
 
 
 def test_with_the_turn_limit_the_step_turns_about_the_moment() -> None:
@@ -105,11 +104,14 @@ def test_with_the_turn_limit_the_step_turns_about_the_moment() -> None:
         [10.3, -0.4, 0.0, 0.015, 0.4, -0.8],
         [-5.1, 0.0, 4.6, 0.0, -0.73, 0.0],
         [0.0, 12.0, 0.0, 0.9, 0.0, 0.3],
+        [0.0, -8.0, 3.0, 0.1, 0.0, 0.0],
     ],
 )
-def test_the_lower_of_the_two_minima_is_kept(wrench: list[float]) -> None:
-    """Whatever the contact, the correction's cost is never above the single start's, and
-    when the second start does not win the path is exactly the single start's."""
+def test_the_lower_of_the_two_optima_is_kept(wrench: list[float]) -> None:
+    """Whatever the contact, the correction's optimum is never above the single start's, and
+    when the second start does not win the path is exactly the single start's. The starts
+    are judged by their optima, so this is checked with the full step (section 17's cut comes
+    after the choice)."""
     c = Contact([0.55, 0.08, 0.13, 0, 0, 0], wrench)
     full = PARAMS.replace(limit_turn_step=False)
     single = correct(X_TAUGHT, X_TAUGHT, [c], full.replace(moment_start=False))
@@ -117,6 +119,32 @@ def test_the_lower_of_the_two_minima_is_kept(wrench: list[float]) -> None:
     assert both.cost_after <= single.cost_after
     if not both.turned_start:
         np.testing.assert_array_equal(both.X, single.X)
+
+
+def test_where_the_papers_start_wins_its_correction_is_kept_exactly() -> None:
+    """A push down and back with a small moment about x: the turned start finds no lower
+    minimum, and the correction is the paper's one-start correction to the bit."""
+    c = Contact([0.55, 0.08, 0.13, 0, 0, 0], [0.0, -8.0, 3.0, 0.1, 0.0, 0.0])
+    single = correct(X_TAUGHT, X_TAUGHT, [c], PARAMS.replace(moment_start=False))
+    both = correct(X_TAUGHT, X_TAUGHT, [c], PARAMS)
+    assert not both.turned_start
+    np.testing.assert_array_equal(both.X, single.X)
+    assert both.cost_after == single.cost_after
+    assert both.nfev > single.nfev  # the second start ran, and lost
+
+
+def test_the_loop_records_which_start_won() -> None:
+    """Each attempt's record says whether its correction came from the turned start, and the
+    flag survives the loop state's JSON round trip (a resumed run reports alike)."""
+    from touchpath.bench.kinematic_scenes import slot_scene
+    from touchpath.method.loop import LoopState, run_correction_loop
+
+    X0, executor = slot_scene()
+    res = run_correction_loop(X0, PARAMS, executor, max_attempts=4)
+    flags = [r.turned_start for r in res.state.history if r.nfev is not None]
+    assert len(flags) == res.corrections and any(flags)
+    back = LoopState.from_json(res.state.to_json())
+    assert [r.turned_start for r in back.history] == [r.turned_start for r in res.state.history]
 
 
 def test_the_baseline_and_the_auto_preset_keep_one_start() -> None:

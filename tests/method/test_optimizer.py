@@ -56,8 +56,7 @@ def test_default_optimizer_gets_paper_budget_and_tolerances(monkeypatch) -> None
     assert len(calls) == 2 and not scipy_calls
     for sim, maxfev, fatol, xatol in calls:
         _check_paper_settings(maxfev, fatol, xatol, sim)
-    assert rep.nfev <= 2 * 4000
-    assert rep.nfev <= 4000 and rep.cost_after < rep.cost_before
+    assert rep.nfev <= 2 * 4000 and rep.cost_after < rep.cost_before
 
 
 def test_nelder_mead_is_called_with_paper_budget_and_tolerances(monkeypatch) -> None:

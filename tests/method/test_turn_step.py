@@ -77,8 +77,9 @@ def test_a_contact_next_to_the_fixed_start_no_longer_swings_the_bar_across() -> 
     the only via point by more than twice the limit (the moment is mostly about -z); with
     the limit no control point turns further than it, and the cost reported is the
     shortened step's."""
-    full = correct(X_TAUGHT, X_TAUGHT, [POST], PARAMS.replace(limit_turn_step=False))
-    limited = correct(X_TAUGHT, X_TAUGHT, [POST], PARAMS)
+    one = PARAMS.replace(moment_start=False)  # the paper's one start (section 18 apart)
+    full = correct(X_TAUGHT, X_TAUGHT, [POST], one.replace(limit_turn_step=False))
+    limited = correct(X_TAUGHT, X_TAUGHT, [POST], one)
     lim = turn_limit_rad(PARAMS)
     assert full.turn_share == 1.0
     assert rotation_change(X_TAUGHT, full.X_opt) > 2.0 * lim

@@ -22,10 +22,11 @@ For each size it reports, median of ``--repeats`` runs:
   whole correction (``touchpath.method.correction.correct`` with the default, compiled optimiser
   and the paper's budget, insertion test included; compilation excluded by a warm-up). The
   evaluations differ between sizes (the landscape does), so these are not per contact;
-* ``eval_us``, ``eval_cpu_us``: the objective alone per evaluation, at the points that
-  optimisation evaluates (recorded once, in order) and from a fresh objective, evaluated in
-  one compiled loop (:meth:`touchpath.method.cost_jit.JitCost.many`); the same points for every
-  repeat, so this is the cost of an evaluation at that contact count.
+* ``eval_us``, ``eval_cpu_us``: the objective alone per evaluation, at the points the
+  correction's optimisations evaluate (both starts, docs/method.md section 18; recorded once,
+  in order) and from a fresh objective, evaluated in one compiled loop
+  (:meth:`touchpath.method.cost_jit.JitCost.many`); the same points for every repeat, so
+  this is the cost of an evaluation at that contact count.
 
 and per history ``eval_ratio_100_10``, ``eval_us`` at 100 contacts over that at 10 (target
 ``TARGET_EVAL_RATIO``). ``--json`` prints ``{"case", "rows": [{"history", "n_contacts",
@@ -48,6 +49,7 @@ from touchpath.bench.optimizer import BENCH_DATA
 from touchpath.method import jit_target
 from touchpath.method.contact import Contact, contacts_from_json
 from touchpath.method.correction import correct
+from touchpath.method.moment_start import moment_start, start_turn_rad
 from touchpath.method.optimizer import ScipyNelderMead, initial_simplex
 from touchpath.method.params import MethodParams, preset
 
@@ -120,24 +122,32 @@ def history(kind: str, base: list[Contact], n: int) -> list[Contact]:
 
 
 def evaluated_points(
-    cost: JitCost, X: NDArray[np.float64], params: MethodParams
+    cost: JitCost, X: NDArray[np.float64], params: MethodParams, contacts: list[Contact]
 ) -> NDArray[np.float64]:
-    """The points the correction's optimisation evaluates, in order (SciPy's Nelder-Mead,
-    whose steps the compiled one takes, on the same objective)."""
+    """The points the correction's optimisations evaluate, in order (SciPy's Nelder-Mead,
+    whose steps the compiled one takes, on the same objective): from X, then from the start
+    turned about the newest contact's moment when the correction makes one (docs/method.md
+    section 18)."""
     points: list[NDArray[np.float64]] = []
 
     def record(z: NDArray[np.float64]) -> float:
         points.append(np.array(z, dtype=float))
         return cost(z)
 
-    z0 = cost.pack(X)
-    ScipyNelderMead().minimize(
-        record,
-        initial_simplex(z0, params),
-        maxfev=params.maxfev_per_dof * (z0.size // 6),
-        fatol=params.fatol,
-        xatol=params.xatol,
-    )
+    starts = [X]
+    if params.moment_start:
+        turned = moment_start(X, contacts, start_turn_rad(params))
+        if turned is not None:
+            starts.append(turned)
+    for X0 in starts:
+        z0 = cost.pack(X0)
+        ScipyNelderMead().minimize(
+            record,
+            initial_simplex(z0, params),
+            maxfev=params.maxfev_per_dof * (z0.size // 6),
+            fatol=params.fatol,
+            xatol=params.xatol,
+        )
     return np.array(points)
 
 
@@ -157,7 +167,7 @@ def time_size(case: dict[str, Any], kind: str, n: int, repeats: int) -> dict[str
         c0, t0 = time.process_time(), time.perf_counter()
         rep = correct(X, X_init, contacts, params)
         runs.append((time.perf_counter() - t0, time.process_time() - c0, rep.nfev))
-    Z = evaluated_points(build_jit_cost(X_init, contacts, params), X, params)
+    Z = evaluated_points(build_jit_cost(X_init, contacts, params), X, params, contacts)
     build_jit_cost(X_init, contacts, params).many(Z[:2])  # compile or load, untimed
     evals = []
     for _ in range(repeats):

@@ -146,7 +146,11 @@ def correct(
     X with maxfev = maxfev_per_dof * D, by ``optimizer`` or the one ``params.optimizer``
     names for ``method`` (:func:`touchpath.method.optimizer.make_optimizer`: by default the
     compiled one for the proposed method, LeanNelderMead for the baseline), on the objective
-    in the form the optimiser's ``backend`` names. With only start and
+    in the form the optimiser's ``backend`` names. The proposed method with
+    ``params.moment_start`` runs it a second time, with the same budget, from X turned about
+    the newest contact's moment (touchpath.method.moment_start, docs/method.md §18), and
+    keeps the lower optimum; the report's nfev and nit count both runs, ``converged`` is the
+    kept run's. With only start and
     goal (N = 2) there is nothing to move, so the segment's midpoint is inserted first (into
     X and X_init). Afterwards the insertion test of 4.5 may add one point
     (``params.insertion`` and ``insertion``), tested on the optimum after the proposed

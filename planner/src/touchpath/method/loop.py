@@ -124,6 +124,9 @@ class AttemptRecord:
     e_max: float | None = None
     turn_share: float | None = None
     """Share of the optimiser's step the correction kept (docs/method.md §17; 1.0 whole)."""
+    turned_start: bool = False
+    """The correction's optimum came from the start turned about the newest contact's moment
+    (docs/method.md §18)."""
     rejected: bool = False
     """The executor refused this path before moving (not counted as an attempt)."""
     replans: int = 0
@@ -333,6 +336,7 @@ def run_correction_loop(
         if rep.inserted:  # else keep a point the repeat rule inserted (_insert_at_contact)
             rec.inserted, rec.insert_index = True, rep.insert_index
         rec.e_max, rec.turn_share = rep.e_max, rep.turn_share
+        rec.turned_start = rep.turned_start
         st.X, st.X_init = rep.X, rep.X_init
         st.phase = "follow"
         st.attempt += 1

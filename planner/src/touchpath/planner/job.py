@@ -215,6 +215,11 @@ class _Progress:
                     f"nfev {rec.nfev}"
                     + (", control point inserted" if rec.inserted else "")
                     + (
+                        ", optimum from the start turned about the moment"
+                        if rec.turned_start
+                        else ""
+                    )
+                    + (
                         f", step cut to {100 * rec.turn_share:.0f} % by the turn limit"
                         if rec.turn_share is not None and rec.turn_share < 1.0
                         else ""
