@@ -8,26 +8,16 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from tests.support.cubby import PARAMS, POST, X_TAUGHT
 from touchpath.method.contact import Contact
 from touchpath.method.correction import correct
 from touchpath.method.cost import h_psi
 from touchpath.method.errors import PlannerError
 from touchpath.method.moment_start import moment_start, start_turn_rad
-from touchpath.method.params import preset
 from touchpath.method.turn_step import turn_limit_rad
 
-# Part extraction's taught path (Table 1 (c)) and the bar's first contact on the back of the
-# right post (simulator, seed 0; as in test_turn_step.py): pushed back into the cubby, the
-# moment mostly about -z, the turn that lets the bar out between the posts.
-X_TAUGHT = np.array(
-    [
-        [0.62, 0.1, 0.1, 0, 0, 0],
-        [0.47, 0.04, 0.17, 0, 0, 0],
-        [0.37, -0.3, 0.12, 0, 0, 0],
-    ]
-)
-PARAMS = preset("part_extraction")
-POST = Contact([0.565, 0.111, 0.136, 0, 0, 0], [18.95, 0.012, -3.778, -0.145, -0.123, -0.74])
+# Part extraction's first contact (tests/support/cubby.py): its moment mostly about -z, the
+# turn that lets the bar out between the posts.
 AXIS = POST.moment / np.linalg.norm(POST.moment)
 
 

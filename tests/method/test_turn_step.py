@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from tests.support.cubby import PARAMS, POST, X_TAUGHT
 from touchpath.bench.kinematic_scenes import slot_scene
 from touchpath.method.contact import Contact
 from touchpath.method.correction import correct
@@ -16,21 +17,7 @@ from touchpath.method.cost import h_psi
 from touchpath.method.errors import PlannerError
 from touchpath.method.explore import rotation_change
 from touchpath.method.loop import run_correction_loop
-from touchpath.method.params import preset
 from touchpath.method.turn_step import H_PSI_SATISFIED, limit_turn, turn_limit_rad
-
-# Part extraction's taught path (Table 1 (c)): a bar in a cubby, pulled out through a window.
-X_TAUGHT = np.array(
-    [
-        [0.62, 0.1, 0.1, 0, 0, 0],
-        [0.47, 0.04, 0.17, 0, 0, 0],
-        [0.37, -0.3, 0.12, 0, 0, 0],
-    ]
-)
-PARAMS = preset("part_extraction")
-# The bar's long side pressed flat on the back of the right post, 6 cm from the start: pushed
-# back into the cubby (+x, friction -z) and turned about -z (simulator, seed 0).
-POST = Contact([0.565, 0.111, 0.136, 0, 0, 0], [18.95, 0.012, -3.778, -0.145, -0.123, -0.74])
 
 
 def test_the_limit_is_the_turn_at_which_h_psi_asks_for_nothing_more() -> None:

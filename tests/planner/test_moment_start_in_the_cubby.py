@@ -3,30 +3,16 @@ seed 1, whose bar the paper's single start kept rolling and pitching in the MuJo
 
 from __future__ import annotations
 
-import threading
 from pathlib import Path
 
+from tests.support.scene_job import run_scene_job
 from touchpath.method.params import MethodParams
 from touchpath.planner import job
-from touchpath.planner.job import JobContext, run_job
-from touchpath.planner.local_link import LocalLink
-from touchpath.planner.store import RunStore
-from touchpath.protocol.messages import JobEvent, JobRequest
-from touchpath.simulator.mujoco_executor import MujocoExecutor
+from touchpath.protocol.messages import JobEvent
 
 
 def _run(tmp_path: Path, max_attempts: int) -> tuple[dict, list[JobEvent]]:
-    request = JobRequest(task="part_extraction", seed=1, noise_sigma=0.0, max_attempts=max_attempts)
-    events: list[JobEvent] = []
-    with RunStore(tmp_path / "store.sqlite3") as store:
-        store.create_run(
-            "r", cell="c", task="part_extraction", method="proposed", seed=1, noise_sigma=0.0,
-            max_attempts=max_attempts, job=request.model_dump(mode="json"),
-        )  # fmt: skip
-        link = LocalLink(MujocoExecutor("part_extraction", seed=1, noise_sigma=0.0))
-        summary = run_job(JobContext("r", request, store, link, events.append, threading.Event()))
-    assert summary is not None
-    return summary, events
+    return run_scene_job(tmp_path, "part_extraction", 1, max_attempts)
 
 
 def test_the_turned_start_gets_the_bar_out_where_the_single_start_does_not(

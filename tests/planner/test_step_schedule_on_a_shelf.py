@@ -3,30 +3,16 @@ bay 3 cm wider than it on each side, which the full widths' first step overshoot
 
 from __future__ import annotations
 
-import threading
 from pathlib import Path
 
 import pytest
 
+from tests.support.scene_job import run_scene_job
 from touchpath.planner import job
-from touchpath.planner.job import JobContext, run_job
-from touchpath.planner.local_link import LocalLink
-from touchpath.planner.store import RunStore
-from touchpath.protocol.messages import JobRequest
-from touchpath.simulator.mujoco_executor import MujocoExecutor
 
 
 def _run(tmp_path: Path, max_attempts: int) -> dict:
-    request = JobRequest(task="into_shelf", seed=0, noise_sigma=0.0, max_attempts=max_attempts)
-    with RunStore(tmp_path / "store.sqlite3") as store:
-        store.create_run(
-            "r", cell="c", task="into_shelf", method="proposed", seed=0, noise_sigma=0.0,
-            max_attempts=max_attempts, job=request.model_dump(mode="json"),
-        )  # fmt: skip
-        link = LocalLink(MujocoExecutor("into_shelf", seed=0, noise_sigma=0.0))
-        summary = run_job(JobContext("r", request, store, link, lambda _e: None, threading.Event()))
-    assert summary is not None
-    return summary
+    return run_scene_job(tmp_path, "into_shelf", 0, max_attempts)[0]
 
 
 def test_a_short_first_step_puts_the_carton_into_the_bay_where_the_full_step_overshoots(
