@@ -17,7 +17,7 @@ from touchpath.bridge.conformance import run_checks
 from touchpath.bridge.envelope import Envelope
 from touchpath.bridge.mock import KinematicMockExecutor
 from touchpath.bridge.node import ExecutorNode
-from touchpath.protocol.messages import CheckReply, Result, Trajectory
+from touchpath.protocol.messages import CheckReply, Command, CommandReply, Result, Trajectory
 from touchpath.protocol.session import make_config, open_session
 
 CELL = "conf"
@@ -136,6 +136,38 @@ def test_conformance_fails_a_node_that_caches_faults(port: int) -> None:
     rule = checks["a fault is not cached: after home the same id runs"]
     assert not rule.passed and "must not be cached" in rule.detail, rule
     assert checks["stop command is answered"].passed
+
+
+class _DeafToStopNode(ExecutorNode):
+    """A broken bridge: it answers ``stop`` with ok and lets the move run on."""
+
+    def _on_command(self, cmd: Command, query: Any) -> None:
+        if cmd.action != "stop":
+            super()._on_command(cmd, query)
+            return
+        self._reply(query, CommandReply(command_id=cmd.command_id, ok=True))
+
+
+def _fault_rule(time_scale: float, port: int) -> Any:
+    with (
+        open_session(make_config(port=port)) as session,
+        _DeafToStopNode(KinematicMockExecutor(time_scale=time_scale), CELL, session),
+    ):
+        checks = {c.name: c for c in run_checks(session, CELL, timeout_s=10.0)}
+    return checks["a fault is not cached: after home the same id runs"]
+
+
+def test_conformance_fails_a_real_time_executor_that_runs_through_a_stop(port: int) -> None:
+    """In real time, a move that reaches its end after a stop during motion fails the rule."""
+    rule = _fault_rule(1.0, port)
+    assert not rule.passed and "stop during motion gave reached" in rule.detail, rule
+
+
+def test_conformance_does_not_fail_an_executor_faster_than_real_time(port: int) -> None:
+    """A move that reaches sooner than it lasts (4 s move, run at 4x) outran the stop: the
+    rule says it was not tested instead of failing a stop it could not see."""
+    rule = _fault_rule(0.25, port)
+    assert rule.passed and rule.detail.startswith("not tested: the move reached"), rule
 
 
 def test_conformance_fails_a_cell_with_two_executors(port: int) -> None:

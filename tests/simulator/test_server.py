@@ -126,13 +126,19 @@ def test_sim_server_answers_a_trajectory_from_another_process():
 
 @pytest.mark.integration
 def test_sim_server_passes_the_bridge_conformance_suite():
-    """Every check of touchpath.bridge.conformance passes against `touchpath sim` (bare arm)."""
+    """Every check of touchpath.bridge.conformance passes against `touchpath sim --realtime`
+    (bare arm), the stop-during-motion rule tested, not skipped."""
     port = free_loopback_port()
-    with _sim_server(port), open_session(make_config(hub=False, port=port)) as session:
+    with (
+        _sim_server(port, "--realtime"),
+        open_session(make_config(hub=False, port=port)) as session,
+    ):
         checks = run_checks(session, CELL, timeout_s=30.0)
     failed = [c for c in checks if not c.passed]
     assert not failed, failed
     assert len(checks) == 13
+    fault = next(c for c in checks if c.name.startswith("a fault is not cached"))
+    assert fault.detail.startswith("fault ("), fault.detail
 
 
 @pytest.mark.integration

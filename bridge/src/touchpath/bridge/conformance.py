@@ -247,8 +247,9 @@ class _Rules:
         # move's 1 s, a loaded machine once answered the stop after the move had reached.
         slow = self.up_m / 2.0
         traj = harmless_trajectory(state, self.ref_quat_xyzw, self.up_m, speed_m_s=slow)
+        sent = time.monotonic()
         self.client.send(traj)
-        deadline = time.monotonic() + self.timeout_s
+        deadline = sent + self.timeout_s
         while True:  # until the move is seen executing (or has already ended)
             st = self.client.latest_state(self.timeout_s)
             if st.mode == "executing" and st.trajectory_id == traj.trajectory_id:
@@ -265,6 +266,14 @@ class _Rules:
         stopped = self.client.command("stop", self.timeout_s)
         assert stopped.ok, stopped.reason
         first = self.client.wait_result(traj.trajectory_id, self.timeout_s + traj.times[-1])
+        took = time.monotonic() - sent
+        if first.outcome == "reached" and took < traj.times[-1]:
+            # Reached sooner than the move lasts: the executor outran the wall clock and the
+            # stop came after the end. That is no fault of a real-time arm's stop handling.
+            return (
+                f"not tested: the move reached after {took:.2f} s of its {traj.times[-1]:.1f} s "
+                "(an executor faster than real time); run it in real time to test this"
+            )
         assert first.outcome == "fault", f"stop during motion gave {first.outcome}"
         home = self.client.command("home", self.timeout_s + 2 * traj.times[-1])
         assert home.ok, f"home refused: {home.reason}"
