@@ -12,12 +12,14 @@ from typing import Any
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from touchpath.bridge.conformance import run_checks
 from touchpath.bridge.envelope import Envelope
 from touchpath.bridge.mock import KinematicMockExecutor
 from touchpath.bridge.node import ExecutorNode
 from touchpath.protocol.messages import CheckReply, Command, CommandReply, Result, Trajectory
+from touchpath.protocol.rotations import absolute_rotation
 from touchpath.protocol.session import make_config, open_session
 
 CELL = "conf"
@@ -168,6 +170,52 @@ def test_conformance_does_not_fail_an_executor_faster_than_real_time(port: int) 
     rule says it was not tested instead of failing a stop it could not see."""
     rule = _fault_rule(0.25, port)
     assert rule.passed and rule.detail.startswith("not tested: the move reached"), rule
+
+
+class _NoJumpMock(KinematicMockExecutor):
+    """A mock that, like a real arm, refuses a first pose turned away from its TCP."""
+
+    def execute(self, traj: Trajectory, should_stop: Callable[[], bool]) -> Result:
+        now = absolute_rotation(self._pose[3:], self._ref)
+        first = absolute_rotation(traj.poses[0][3:], traj.reference_quat_xyzw)
+        turn = float(np.linalg.norm(Rotation.from_matrix(first @ now.T).as_rotvec()))
+        if turn > 0.01:
+            why = f"first pose is {turn:.4f} rad away from the TCP"
+            return self._result(traj, "rejected", why, None, 0.0, "none")
+        return super().execute(traj, should_stop)
+
+
+@pytest.mark.parametrize("pass_ref", [False, True])
+def test_conformance_names_the_frame_of_a_state_after_a_turned_reference(
+    port: int, pass_ref: bool
+) -> None:
+    """After a run whose R_ref is 90 deg about z, tcp_pose's rotation is relative to it: the
+    harmless move built on the identity starts a quarter turn away and is refused, and the
+    rule names the trajectory and --ref-quat; given that R_ref, every rule passes."""
+    ref = [0.0, 0.0, float(np.sin(np.pi / 4)), float(np.cos(np.pi / 4))]
+    mock = _NoJumpMock(time_scale=1.0)
+    level = [0.0, 0.0, -np.pi / 2]  # R_abs = Rot(r) R_ref = identity: the arm as it stands
+    run = Trajectory(
+        trajectory_id="planner-run-1",
+        run_id="r",
+        attempt=1,
+        reference_quat_xyzw=ref,
+        poses=[[0.0, 0.0, 0.0, *level], [0.01, 0.0, 0.0, *level]],
+        times=[0.0, 0.5],
+        control_points=[[0.0, 0.0, 0.0, *level], [0.01, 0.0, 0.0, *level]],
+        max_tcp_speed_m_s=0.1,
+        contact_force_threshold_n=20.0,
+    )
+    assert mock.execute(run, lambda: False).outcome == "reached"
+    with open_session(make_config(port=port)) as session, ExecutorNode(mock, CELL, session):
+        given = ref if pass_ref else [0.0, 0.0, 0.0, 1.0]
+        checks = {c.name: c for c in run_checks(session, CELL, 10.0, given)}
+    rule = checks["harmless trajectory gets its result"]
+    if pass_ref:
+        assert all(c.passed for c in checks.values()), checks
+    else:
+        assert not rule.passed and "1.5708 rad away" in rule.detail, rule
+        assert "'planner-run-1'" in rule.detail and "--ref-quat" in rule.detail, rule
 
 
 def test_conformance_fails_a_cell_with_two_executors(port: int) -> None:

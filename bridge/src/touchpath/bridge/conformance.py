@@ -115,6 +115,8 @@ class _Rules:
         self.up_m = up_m
         self.harmless: list[Trajectory] = []
         """The harmless trajectory once it has run (later rules resend or reuse it)."""
+        self.harmless_from: ExecutorState | None = None
+        """The state it was built from."""
 
     def presence(self) -> str:
         if not self.client.wait_executor(self.timeout_s):
@@ -155,15 +157,28 @@ class _Rules:
         assert first.mode in ("idle", "stopped"), f"executor not idle: {first.mode}"
         return f"mode {first.mode}, about {rate:.0f} Hz"
 
-    def harmless_run(self) -> str:
-        traj = harmless_trajectory(
-            self.client.latest_state(self.timeout_s), self.ref_quat_xyzw, self.up_m
+    def _frame_hint(self, state: ExecutorState) -> str:
+        """Why a harmless move may start a rotation away from the arm, when the state says."""
+        tid = state.trajectory_id
+        if tid is None or tid.startswith(("conformance-", "conf-")):
+            return ""
+        return (
+            f" (the state names trajectory {tid!r}: its tcp_pose rotation is relative to that "
+            f"trajectory's R_ref, and the harmless move took --ref-quat {list(self.ref_quat_xyzw)}"
+            "; pass that trajectory's reference_quat_xyzw as --ref-quat)"
         )
+
+    def harmless_run(self) -> str:
+        state = self.client.latest_state(self.timeout_s)
+        traj = harmless_trajectory(state, self.ref_quat_xyzw, self.up_m)
         self.harmless.append(traj)
+        self.harmless_from = state
         result = self.client.run(traj, self.timeout_s + traj.times[-1])
         assert result.trajectory_id == traj.trajectory_id
         assert (result.run_id, result.attempt) == (traj.run_id, traj.attempt)
-        assert result.outcome in ("reached", "contact"), f"{result.outcome}: {result.reason}"
+        assert result.outcome in ("reached", "contact"), (
+            f"{result.outcome}: {result.reason}{self._frame_hint(state)}"
+        )
         return f"outcome {result.outcome}, distance {result.distance_m:.4f} m"
 
     def resend(self) -> str:
@@ -221,7 +236,8 @@ class _Rules:
         assert reply.sample_index is not None and reply.pose is not None
         good = base.model_copy(update={"trajectory_id": "conf-check-good"})
         ok = self.client.check(good, self.timeout_s)
-        assert ok.ok, f"the harmless trajectory failed the check: {ok.reason}"
+        hint = self._frame_hint(self.harmless_from or self.client.latest_state())
+        assert ok.ok, f"the harmless trajectory failed the check: {ok.reason}{hint}"
         after = self.client.latest_state(self.timeout_s).joint_positions
         moved = max(abs(a - b) for a, b in zip(before, after, strict=True))
         assert moved < 1e-4, f"joints moved {moved:.2g} rad during check"
@@ -259,6 +275,9 @@ class _Rules:
             except TimeoutError:
                 assert time.monotonic() < deadline, "the harmless move was never executing"
                 continue
+            assert done.outcome != "rejected", (
+                f"the slow harmless move was rejected: {done.reason}{self._frame_hint(state)}"
+            )
             return (
                 f"not tested: the move ended ({done.outcome}) before a stop could be sent "
                 "(an executor faster than real time); run it in real time to test this"
