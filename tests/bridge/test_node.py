@@ -14,6 +14,7 @@ from touchpath.bridge.node import (
     REASON_HEARTBEAT,
     REASON_NO_PLANNER,
     REASON_SHUTDOWN,
+    REASON_STOPPED,
     CellTakenError,
     ExecutorNode,
     describe_executors,
@@ -247,3 +248,34 @@ def test_a_second_executor_on_a_cell_refuses_to_start_and_names_the_first(
     replies = describe_executors(client.session, "test")
     assert len(replies) == 1 and "scene first" in replies[0]
     assert client.run(straight_trajectory(trajectory_id="t-alone")).outcome == "reached"
+
+
+class _SlowHome(KinematicMockExecutor):
+    """A backend whose ``home`` takes up to 5 s and halts, like the mock's retrace, on stop."""
+
+    def home(self) -> None:
+        self._halt.clear()
+        with self._lock:
+            self._mode = "homing"
+        halted = self._halt.wait(5.0)
+        with self._lock:
+            self._mode = "stopped" if halted else "idle"
+
+
+def test_home_interrupted_by_stop_is_answered_not_ok(serve: Serve) -> None:
+    """A stop during homing leaves the arm short of home: the home reply is ok false with
+    the reason, the stop's own reply is ok, and the next home (uninterrupted) is ok."""
+    import threading
+
+    _node, client = serve(_SlowHome())
+    replies: list[CommandReply] = []
+    homing = threading.Thread(target=lambda: replies.append(client.command("home", 10.0)))
+    homing.start()
+    client.wait_state(lambda s: s.mode == "homing", 5.0)
+    assert client.command("stop", 5.0).ok
+    homing.join(10.0)
+    assert replies and not replies[0].ok, replies
+    assert replies[0].reason == f"home interrupted: {REASON_STOPPED}"
+    assert client.wait_state(lambda s: s.mode == "stopped", 5.0).mode == "stopped"
+    again = client.command("home", 10.0)
+    assert again.ok and again.reason == "", again

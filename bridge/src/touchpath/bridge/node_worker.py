@@ -127,7 +127,12 @@ class NodeWorker:
         try:
             if cmd.action == "home":
                 self.executor.home()
-                reply = CommandReply(command_id=cmd.command_id, ok=True)
+                # A stop during homing leaves the arm where it halted: not home, so not ok.
+                reply = CommandReply(
+                    command_id=cmd.command_id,
+                    ok=job.stop_reason is None,
+                    reason=f"home interrupted: {job.stop_reason}" if job.stop_reason else "",
+                )
             else:
                 reply = self.executor.configure(cmd)
         except Exception as exc:
