@@ -39,7 +39,10 @@ services:
     command: ["--config", "/etc/zenoh/router.json5"]
     volumes:
       - ./deploy/zenoh/secure/router.json5:/etc/zenoh/router.json5:ro
-      - ${TOUCHPATH_CERTS:-./certs}:/etc/touchpath/certs:ro
+      # Each service gets the CA and its own role's key alone (router.key opens the cell).
+      - ${TOUCHPATH_CERTS:-./certs}/ca.pem:/etc/touchpath/certs/ca.pem:ro
+      - ${TOUCHPATH_CERTS:-./certs}/router.pem:/etc/touchpath/certs/router.pem:ro
+      - ${TOUCHPATH_CERTS:-./certs}/router.key:/etc/touchpath/certs/router.key:ro
     ports:
       # The host side of the router: ROUTER_PORT (default 7447) on loopback only.
       - "127.0.0.1:${ROUTER_PORT:-7447}:7447"
@@ -51,7 +54,9 @@ services:
       ZENOH_CONFIG: /etc/zenoh/executor.json5
     volumes:
       - ./deploy/zenoh/secure/executor.json5:/etc/zenoh/executor.json5:ro
-      - ${TOUCHPATH_CERTS:-./certs}:/etc/touchpath/certs:ro
+      - ${TOUCHPATH_CERTS:-./certs}/ca.pem:/etc/touchpath/certs/ca.pem:ro
+      - ${TOUCHPATH_CERTS:-./certs}/executor.pem:/etc/touchpath/certs/executor.pem:ro
+      - ${TOUCHPATH_CERTS:-./certs}/executor.key:/etc/touchpath/certs/executor.key:ro
 
   planner:
     <<: *node
@@ -61,7 +66,9 @@ services:
       TOUCHPATH_STORE: /data/touchpath.sqlite3
     volumes:
       - ./deploy/zenoh/secure/planner.json5:/etc/zenoh/planner.json5:ro
-      - ${TOUCHPATH_CERTS:-./certs}:/etc/touchpath/certs:ro
+      - ${TOUCHPATH_CERTS:-./certs}/ca.pem:/etc/touchpath/certs/ca.pem:ro
+      - ${TOUCHPATH_CERTS:-./certs}/planner.pem:/etc/touchpath/certs/planner.pem:ro
+      - ${TOUCHPATH_CERTS:-./certs}/planner.key:/etc/touchpath/certs/planner.key:ro
       - runs:/data
 
 volumes:

@@ -9,6 +9,7 @@ import re
 import shutil
 import subprocess
 from pathlib import Path
+from typing import Any
 
 import pytest
 import yaml
@@ -41,6 +42,22 @@ def test_service_command_parses_as_a_touchpath_command(service: str) -> None:
     assert args.cell == "cell1"
 
 
+def _cert_mounts(spec: dict[str, Any]) -> set[str]:
+    return {
+        v.rsplit(":", 2)[1].removeprefix("/etc/touchpath/certs/")
+        for v in spec["volumes"]
+        if v.rsplit(":", 2)[1].startswith("/etc/touchpath/certs")
+    }
+
+
+def test_each_service_gets_the_ca_and_its_own_key_alone() -> None:
+    """The router, the simulator (executor) and the planner each mount ca.pem and their own
+    role's certificate and key, file by file: no service holds another role's key."""
+    services = _compose()["services"]
+    for name, role in (("router", "router"), ("simulator", "executor"), ("planner", "planner")):
+        assert _cert_mounts(services[name]) == {"ca.pem", f"{role}.pem", f"{role}.key"}, name
+
+
 def test_nodes_reach_the_router_through_mounted_zenoh_configs() -> None:
     """Both nodes mount a client config that connects to the router service over mutual TLS
     (the secure profile, by default) with the cell's certificates mounted; configs parse."""
@@ -53,12 +70,12 @@ def test_nodes_reach_the_router_through_mounted_zenoh_configs() -> None:
         local = ROOT / mounts[config_path]
         assert local.is_file()
         assert "tls/router:7447" in local.read_text() and "enable_mtls" in local.read_text()
-        assert "/etc/touchpath/certs" in mounts
+        assert "/etc/touchpath/certs/ca.pem" in mounts
         zenoh.Config.from_file(str(local))  # raises on a malformed JSON5 file
     router = compose["services"]["router"]
     router_cfg = ROOT / router["volumes"][0].split(":")[0]
     assert router_cfg.parent.name == "secure" and "access_control" in router_cfg.read_text()
-    assert any(v.rsplit(":", 2)[1] == "/etc/touchpath/certs" for v in router["volumes"])
+    assert "router.key" in _cert_mounts(router)
     zenoh.Config.from_file(str(router_cfg))
 
 

@@ -21,6 +21,7 @@ from touchpath.protocol.secure import (
     CERT_ROLES,
     MAX_MESSAGE_BYTES,
     SecureError,
+    acl,
     connected,
     connection_problem,
     secure_config,
@@ -153,13 +154,13 @@ def _probe(session: zenoh.Session, role: str) -> list[bytes]:
     return replies
 
 
-@pytest.mark.parametrize("role", ["monitor", "operator", "executor"])
+@pytest.mark.parametrize("role", ["monitor", "operator", "executor", "router"])
 def test_roles_without_the_right_are_dropped_by_the_receiver(
     certs: tuple[Path, Path], executor: tuple[_Executor, int], role: str
 ) -> None:
-    """A monitor, an operator or a second executor (valid certificates of this cell): their
-    trajectory, planner heartbeat and token and command never arrive, nor a monitor's or an
-    operator's forged result (an executor's result is an executor's right)."""
+    """A monitor, an operator, a second executor or the router's certificate used on the hub
+    (valid certificates of this cell): their trajectory, planner heartbeat and token and
+    command never arrive, nor a forged result but an executor's (its right)."""
     ex, port = executor
     with open_session(secure_config(certs[0], role, CELL, port)) as session:
         assert _wait(lambda: connected(session)), "no TLS session with a valid certificate"
@@ -278,3 +279,16 @@ def _drained(q: queue.Queue[Any]) -> bool:
     while not q.empty():
         q.get_nowait()
     return empty
+
+
+def test_only_a_node_that_joins_a_router_trusts_the_router_certificate() -> None:
+    """The router's relay right is in a node's rules only when it connects out to a router;
+    on the hub (no --connect) the router certificate matches no policy."""
+    hub = acl(CELL)
+    joined = acl(CELL, trust_router=True)
+    assert all("router" not in p["subjects"] for p in hub["policies"])
+    (relay,) = [p for p in joined["policies"] if p["subjects"] == ["router"]]
+    assert relay["rules"] == ["egress", "relay"]
+    text = templates()["router.json5"]
+    router = json.loads("\n".join(ln for ln in text.splitlines() if not ln.startswith("//")))
+    assert all("router" not in p["subjects"] for p in router["access_control"]["policies"])

@@ -99,9 +99,12 @@ def _rule(rid: str, messages: Sequence[str], key_exprs: Sequence[str], flow: str
     }
 
 
-def acl(cell: str) -> dict[str, Any]:
+def acl(cell: str, trust_router: bool = False) -> dict[str, Any]:
     """The ``access_control`` section for ``cell``: default deny, the rules of the module
-    docstring, subjects matched by certificate common name."""
+    docstring, subjects matched by certificate common name. ``trust_router``: a peer with
+    the ``router`` certificate may relay anything within the cell's keys (only for a node
+    that joins the container deployment's router; elsewhere that certificate gets nothing,
+    so whoever holds ``router.key`` cannot drive the arm of a hub cell)."""
     keys.validate_name(cell)
     p = keys.prefix(cell)
     everything = f"{p}/**"
@@ -168,11 +171,13 @@ def acl(cell: str) -> dict[str, Any]:
             {"id": f"{role}-policy", "rules": ["egress", "read", *own], "subjects": [role]}
             for role, own in policies.items()
         ]
-        + [
+        + (
             # The router of the container deployment forwards what the others sent (its own
             # ingress rules decided what enters): trusted to relay within the cell's keys.
-            {"id": "router-policy", "rules": ["egress", "relay"], "subjects": ["router"]}
-        ],
+            [{"id": "router-policy", "rules": ["egress", "relay"], "subjects": ["router"]}]
+            if trust_router
+            else []
+        ),
     }
 
 
@@ -208,7 +213,9 @@ def secure_config(
     """The Zenoh config of a ``role`` node of ``cell`` with ``--secure cert_dir``: peer mode,
     TLS only on loopback (hub ``tls/127.0.0.1:port`` and an ephemeral port, unless
     ``listen``/``connect`` are given), mutual TLS, the access-control rules (unless
-    ``rules`` is False), the transport's message size limit."""
+    ``rules`` is False), the transport's message size limit. The ``router`` certificate is
+    trusted to relay only when ``connect`` is given (the node joins a router); on the hub it
+    is refused like any unknown role."""
     hub = endpoint(port)
     config = zenoh.Config()
     values: dict[str, Any] = {
@@ -223,7 +230,7 @@ def secure_config(
     if not listen:
         values["listen/exit_on_failure"] = False  # the hub port belongs to another node
     if rules:
-        values["access_control"] = acl(cell)
+        values["access_control"] = acl(cell, trust_router=bool(connect))
     for key, value in values.items():
         config.insert_json5(key, json.dumps(value))
     return config
