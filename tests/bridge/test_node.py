@@ -279,3 +279,36 @@ def test_home_interrupted_by_stop_is_answered_not_ok(serve: Serve) -> None:
     assert client.wait_state(lambda s: s.mode == "stopped", 5.0).mode == "stopped"
     again = client.command("home", 10.0)
     assert again.ok and again.reason == "", again
+
+
+class _Brittle(KinematicMockExecutor):
+    """A backend that, while ``broken``, fails in execute and in state() alike."""
+
+    broken = False
+
+    def execute(self, traj, should_stop):  # type: ignore[no-untyped-def]
+        if self.broken:
+            raise RuntimeError("vendor API lost")
+        return super().execute(traj, should_stop)
+
+    def state(self):  # type: ignore[no-untyped-def]
+        if self.broken:
+            raise ValueError("non-finite reading")
+        return super().state()
+
+
+def test_a_backend_failing_in_execute_and_state_gets_a_fault_and_the_node_serves_on(
+    serve: Serve,
+) -> None:
+    """The worker survives a backend whose execute and state() both raise: a fault Result
+    with the last joints read goes out, and once the backend recovers the next runs."""
+    mock = _Brittle()
+    _node, client = serve(mock)
+    before = client.latest_state().joint_positions
+    mock.broken = True
+    failed = client.run(straight_trajectory(trajectory_id="t-brittle"), timeout_s=5.0)
+    assert failed.outcome == "fault" and "executor error" in failed.reason, failed
+    assert failed.final_joint_positions == before
+    mock.broken = False
+    again = client.run(straight_trajectory(trajectory_id="t-after"), timeout_s=5.0)
+    assert again.outcome == "reached", again

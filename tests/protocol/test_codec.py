@@ -195,6 +195,19 @@ def test_quaternion_must_be_unit() -> None:
         decode(_pack(obj))
 
 
+@pytest.mark.parametrize("kind", ["command", "job_request"])
+@pytest.mark.parametrize("sigma", [100.5, 1e308])
+def test_a_noise_sigma_above_100_is_refused_naming_the_field(kind: str, sigma: float) -> None:
+    """A reset_scene or job noise sigma above 100 N is refused (at 1e308 a noisy wrench
+    overflowed to inf and killed a backend); 100 itself passes."""
+    obj = _map(kind)
+    obj["noise_sigma"] = sigma
+    with pytest.raises(ValidationError, match="noise_sigma"):
+        decode(_pack(obj))
+    obj["noise_sigma"] = 100.0
+    assert decode(_pack(obj)).noise_sigma == 100.0  # type: ignore[attr-defined]
+
+
 def test_result_contact_required_iff_outcome_contact() -> None:
     """outcome 'contact' needs a contact, any other outcome forbids one."""
     obj = _map("result")

@@ -140,6 +140,7 @@ class ExecutorNode(NodeWorker):
         self.envelope = envelope if envelope is not None else DEFAULT_ENVELOPE
         """The safety envelope applied to every trajectory before the backend sees it."""
         self._results: OrderedDict[str, Result] = OrderedDict()
+        self._last_joints: list[float] = []
         self._sequencer = Sequencer(sender)
         self._inbox = Inbox()
         self._jobs: queue.Queue[_Job | None] = queue.Queue()

@@ -58,6 +58,7 @@ class NodeWorker:
     _stop: threading.Event
     _result_out: Outbox
     _state_pub: zenoh.Publisher
+    _last_joints: list[float]
 
     # --- worker thread ---
 
@@ -74,7 +75,12 @@ class NodeWorker:
             except Exception:
                 log.exception("executor worker failed")
                 if job.traj is not None and not job.finished:
-                    self._finish(job, self._fault(job.traj, "executor error (see executor log)"))
+                    # Must not raise: a dead worker leaves the node present but deaf.
+                    try:
+                        fault = self._fault(job.traj, "executor error (see executor log)")
+                        self._finish(job, fault)
+                    except Exception:
+                        log.exception("could not publish the fault of %s", job.traj.trajectory_id)
             finally:
                 self._release(job)
 
@@ -167,7 +173,9 @@ class NodeWorker:
         next_t = time.monotonic()
         while not self._stop.is_set():
             try:
-                self._state_pub.put(encode(self._sequencer.stamp(self.executor.state())))
+                state = self.executor.state()
+                self._last_joints = list(state.joint_positions)
+                self._state_pub.put(encode(self._sequencer.stamp(state)))
             except Exception:
                 log.exception("state publish failed")
             next_t = max(next_t + self.state_period_s, time.monotonic())  # no burst after a stall
@@ -188,7 +196,13 @@ class NodeWorker:
         answer_query(query, msg, self._sequencer)
 
     def _joints(self) -> list[float]:
-        return list(self.executor.state().joint_positions)
+        # A backend whose state() fails (a vendor read error, a non-finite reading) still
+        # gets its Result out: with the joints of the last state that could be read.
+        try:
+            self._last_joints = list(self.executor.state().joint_positions)
+        except Exception:
+            log.exception("executor state unreadable: the Result carries the last joints read")
+        return self._last_joints
 
     def _reject(self, traj: Trajectory, reason: str) -> Result:
         return self._ended(traj, "rejected", reason)

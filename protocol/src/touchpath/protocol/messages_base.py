@@ -52,6 +52,10 @@ Float = Annotated[FiniteFloat, BeforeValidator(_to_float)]
 NonNegFloat = Annotated[Float, Field(ge=0.0)]
 PositiveFloat = Annotated[Float, Field(gt=0.0)]
 Fraction = Annotated[Float, Field(ge=0.0, le=1.0)]
+MAX_NOISE_SIGMA = 100.0
+"""The largest wrench noise sigma a message may ask for, N and N·m: far above any sensor's,
+and small enough that a noisy wrench stays finite (a sigma near 1e308 overflowed to inf)."""
+NoiseSigma = Annotated[Float, Field(ge=0.0, le=MAX_NOISE_SIGMA)]
 
 Vector = Annotated[list[Float], BeforeValidator(_as_list)]
 """A list of finite floats of any length (e.g. joint positions, rad)."""

@@ -17,6 +17,7 @@ from touchpath.protocol.messages_base import (
     Id,
     Interval,
     Message,
+    NoiseSigma,
     NonNegFloat,
     PositiveFloat,
     _as_list,
@@ -40,7 +41,7 @@ class Command(Message):
     """reset_scene only: scene name to load (None keeps the current scene)."""
     seed: int | None = None
     """reset_scene only: seed for obstacle perturbation and noise (None keeps it)."""
-    noise_sigma: NonNegFloat | None = None
+    noise_sigma: NoiseSigma | None = None
     """reset_scene only: wrench noise standard deviation, N and N·m (None keeps it)."""
 
 
@@ -126,7 +127,7 @@ class JobRequest(Message):
     """Scene name or path of a task file."""
     method: Method = "proposed"
     seed: int = 0
-    noise_sigma: NonNegFloat | None = None
+    noise_sigma: NoiseSigma | None = None
     """Wrench noise sigma, N and N·m; None takes the task's default."""
     max_attempts: int = Field(default=20, ge=1)
     resume_run_id: str | None = None
