@@ -119,3 +119,17 @@ def test_out_of_envelope_is_rejected_before_the_backend_and_cached(serve: Serve)
     assert mock.executions == 0
     # Inside the envelope, all goes on as before.
     assert client.run(straight_trajectory(trajectory_id="t-ok")).outcome == "reached"
+
+
+def test_a_trajectory_in_another_frame_is_rejected_before_the_backend(serve: Serve) -> None:
+    """frame 'tool' decodes (any string does) but is rejected 'invalid' naming the frame,
+    by check and by execute, and the backend never moves on it."""
+    assert Envelope().violation(straight_trajectory()) is None
+    mock = KinematicMockExecutor()
+    _node, client = serve(mock)
+    tool = straight_trajectory(trajectory_id="t-tool").model_copy(update={"frame": "tool"})
+    reply = client.check(tool)
+    assert not reply.ok and reply.reason_kind == "invalid" and "'tool'" in reply.reason
+    result = client.run(tool)
+    assert result.outcome == "rejected" and "frame must be 'base'" in result.reason
+    assert mock.executions == 0

@@ -266,3 +266,23 @@ def test_check_agrees_with_execute_on_perturbed_taught_paths(
             assert res.reason == reply.reason
         verdicts.append(reply.ok)
     assert any(verdicts) and not all(verdicts)
+
+
+@pytest.mark.parametrize("norm", [2.0 * np.pi + 0.01, 1e20, 1e154])
+def test_an_absurd_rotation_vector_is_rejected_by_check_and_execute_without_motion(
+    task: TaskSpec, executor: MujocoExecutor, norm: float
+) -> None:
+    """A finite rotation vector past 2 pi (to 1e154 rad) is `invalid` at its sample, in the
+    dry run and in execute alike, and the arm does not move (it gave an executor error)."""
+    X = _taught(task)
+    traj, poses, _times = _sampled(task, X)
+    k = len(poses) // 2
+    bad = poses.copy()
+    bad[k, 3:] = norm * np.array([0.6, 0.8, 0.0])
+    traj = traj.model_copy(update={"poses": bad.tolist()})
+    reply = executor.check(traj)
+    assert not reply.ok and reply.reason_kind == "invalid" and reply.sample_index == k, reply
+    q0 = executor.sim.joints().copy()
+    result = executor.execute(traj, lambda: False)
+    assert result.outcome == "rejected" and "over 2 pi" in result.reason, result
+    np.testing.assert_array_equal(executor.sim.joints(), q0)

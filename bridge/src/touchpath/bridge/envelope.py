@@ -71,9 +71,13 @@ class Envelope:
     def violation(self, traj: Trajectory) -> Failure | None:
         """The first way ``traj`` leaves the envelope (sample, kind, reason), or None.
 
-        Order: sample count, duration (both ``invalid``), TCP segment speed (``speed``).
+        Order: frame, sample count, duration (all ``invalid``), TCP segment speed
+        (``speed``).
         """
         n = len(traj.poses)
+        if traj.frame != "base":
+            # Version 1 has one frame; a pose in another would be followed as if in base.
+            return Failure(0, "invalid", f"frame must be 'base', got {traj.frame!r}")
         if n > self.max_samples:
             return Failure(
                 self.max_samples,

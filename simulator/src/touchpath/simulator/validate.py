@@ -67,6 +67,10 @@ def _ik_kind(reason: str) -> str:
     return "ik"
 
 
+MAX_ROTATION_RAD = 2.0 * np.pi
+"""The largest rotation-vector norm (rad, relative to R_ref) the simulator accepts."""
+
+
 def validate_trajectory(
     traj: Trajectory,
     ik: IKSolver,
@@ -95,6 +99,16 @@ def validate_trajectory(
         return _fail(0, "invalid", f"frame must be 'base', got {traj.frame!r}")
     if len(times) < 2 or np.any(np.diff(times) <= 0.0):
         return _fail(0, "invalid", "times must be strictly increasing")
+    angles = np.linalg.norm(poses[:, 3:], axis=1)  # (M,)
+    k = int(np.argmax(angles))
+    if angles[k] > MAX_ROTATION_RAD:
+        # Finite but absurd (1e20 rad): IK would work on an alias of it, or overflow.
+        return _fail(
+            k,
+            "invalid",
+            f"pose {k} rotates {angles[k]:.6g} rad from the reference, over 2 pi "
+            f"({MAX_ROTATION_RAD:.4f} rad): no planner means that",
+        )
     k = workspace.first_outside(poses[:, :3])
     if k >= 0:
         why = workspace.violation(poses[:, :3])
