@@ -47,7 +47,7 @@ from touchpath.simulator.follow import JointPlan, TrackOutcome, follow, tick_ref
 from touchpath.simulator.ik import IKSolver
 from touchpath.simulator.model import ArmModel, build_model
 from touchpath.simulator.outcomes import contact_at, rejected, stopped_in_planning
-from touchpath.simulator.pose import quat_xyzw_to_matrix, relative_rotvec
+from touchpath.simulator.pose import absolute_rotations, quat_xyzw_to_matrix, relative_rotvec
 from touchpath.simulator.sim import ArmSim
 from touchpath.simulator.start_pose import START_CANDIDATES as START_CANDIDATES
 from touchpath.simulator.start_pose import ik_start, reset_to, return_to_start, task_start_q
@@ -70,6 +70,8 @@ __all__ = [
 
 MAX_TCP_SPEED = 1.0  # m/s, the executor's own ceiling whatever the trajectory asks
 MAX_TCP_ANGULAR_SPEED = 2.0  # rad/s
+START_TOLERANCE_M = 0.005  # with no_jump: how far the first pose may be from the TCP
+START_TOLERANCE_RAD = 0.01
 # A ready pose of the paper's arm: TCP near (0.5, 0, 0.3) m in the base frame, pointing down.
 HOME_Q = PAPER_ARM.home_q
 
@@ -119,10 +121,12 @@ class MujocoExecutor(Executor):
         obstacles: Any = (),
         held_geoms: Any = None,
         arm: str | ArmSpec = PAPER_ARM,
+        no_jump: bool = False,
     ) -> None:
         if homing not in ("reset", "retrace"):
             raise ValueError(f"homing must be 'reset' or 'retrace', got {homing!r}")
         self.realtime = realtime
+        self.no_jump = no_jump
         self.homing: HomingMode = homing
         self.robot = get_arm(arm) if isinstance(arm, str) else arm
         if workspace is None:
@@ -258,6 +262,10 @@ class MujocoExecutor(Executor):
     def _validate(
         self, traj: Trajectory, ik: IKSolver, should_stop: Callable[[], bool] | None = None
     ) -> Verdict:
+        if self.no_jump:
+            jump = self._jump(traj)
+            if jump:
+                return Verdict(None, 0, "invalid", jump)
         return validate_trajectory(
             traj,
             ik,
@@ -266,6 +274,24 @@ class MujocoExecutor(Executor):
             MAX_TCP_ANGULAR_SPEED,
             ik_start(traj, self.sim, self.home_q),
             should_stop,
+        )
+
+    def _jump(self, traj: Trajectory) -> str:
+        """With ``no_jump``: why the first pose is too far from the TCP to start at ("" when
+        it is within :data:`START_TOLERANCE_M` and :data:`START_TOLERANCE_RAD`), the
+        orientations compared absolute (docs/protocol.md section 6)."""
+        pos, rot = self.sim.tcp()
+        first = np.asarray(traj.poses[0], dtype=float)
+        R_ref = quat_xyzw_to_matrix(np.asarray(traj.reference_quat_xyzw, dtype=float))
+        R_first = absolute_rotations(first[3:], R_ref)[0]
+        gap_m = float(np.linalg.norm(first[:3] - pos))
+        gap_rad = float(np.linalg.norm(relative_rotvec(R_first, rot)))
+        if gap_m <= START_TOLERANCE_M and gap_rad <= START_TOLERANCE_RAD:
+            return ""
+        return (
+            f"first pose is {gap_m * 1000:.1f} mm, {gap_rad:.4f} rad away from the TCP "
+            f"(at most {START_TOLERANCE_M * 1000:.0f} mm, {START_TOLERANCE_RAD} rad; the arm "
+            "never jumps: home first, or start the trajectory where the arm is)"
         )
 
     def check(self, traj: Trajectory) -> CheckReply:

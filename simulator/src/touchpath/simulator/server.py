@@ -60,6 +60,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="reset",
         help="after a contact: reset the simulation to the start, or retrace the path",
     )
+    parser.add_argument(
+        "--no-jump",
+        action="store_true",
+        help="like a real arm, reject a trajectory whose first pose is more than 5 mm or "
+        "0.01 rad from the TCP (by default the simulation starts at the first pose)",
+    )
     add_executor_arguments(parser)
 
 
@@ -93,6 +99,7 @@ def run(args: argparse.Namespace) -> int:
                 realtime=args.realtime,
                 homing=args.homing,
                 arm=args.arm,
+                no_jump=args.no_jump,
             )
         )
         return built[0]
