@@ -178,14 +178,14 @@ def test_no_jump_rejects_a_first_pose_away_from_the_tcp(shift_m, turn_rad):
     """With no_jump a path starting 5 cm or 0.05 rad from the TCP is rejected 'invalid' by
     check and execute without motion; started at the TCP it runs; by default the simulation
     starts at the first pose instead (and reaches the goal)."""
-    start = [*(P_HOME + [0.0, shift_m, 0.0]), 0.0, 0.0, turn_rad]
-    goal = [*(P_HOME + [0.0, -0.1, 0.05]), 0.0, 0.0, turn_rad]
+    start = [*(P_HOME + np.array([0.0, shift_m, 0.0])), 0.0, 0.0, turn_rad]
+    goal = [*(P_HOME + np.array([0.0, -0.1, 0.05])), 0.0, 0.0, turn_rad]
     strict = MujocoExecutor(held_geoms=[OBJECT], no_jump=True)
     away = _line(start, goal)
     reply = strict.check(away)
     assert not reply.ok and reply.reason_kind == "invalid" and reply.sample_index == 0, reply
     _assert_rejected_without_motion(strict, away, "away from the TCP")
-    here = _line(_pose(P_HOME), _pose(P_HOME + [0.0, -0.1, 0.05]), trajectory_id="t2")
+    here = _line(_pose(P_HOME), _pose(P_HOME + np.array([0.0, -0.1, 0.05])), trajectory_id="t2")
     assert strict.execute(here, _never).outcome == "reached"
     loose = MujocoExecutor(held_geoms=[OBJECT])
     assert loose.execute(away, _never).outcome == "reached"
