@@ -86,6 +86,16 @@ def test_missing_files_are_one_clear_error(tmp_path: Path) -> None:
         secure_config(tmp_path, "planner", CELL, 7447)
 
 
+def test_certificates_of_another_cell_are_refused_naming_both(
+    certs: tuple[Path, Path],
+) -> None:
+    """--secure with this cell's folder on another --cell is one clear error naming both
+    cells (a planner of the first cell could otherwise drive the second's arm)."""
+    assert secure_config(certs[0], "executor", CELL, 7447) is not None
+    with pytest.raises(SecureError, match=rf"made for cell '{CELL}', not 'other_cell'"):
+        secure_config(certs[0], "executor", "other_cell", 7447)
+
+
 class _Executor:
     """A stand-in executor node on the hub (executor certificate): what it received."""
 

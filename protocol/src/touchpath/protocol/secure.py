@@ -89,6 +89,23 @@ def cert_files(cert_dir: str | Path, role: str) -> dict[str, str]:
     return {name: str(path.resolve()) for name, path in files.items()}
 
 
+def check_cell(cert_dir: str | Path, cell: str) -> None:
+    """Refuse certificates made for another cell: ``touchpath certs`` records the cell in
+    ``cell.json`` (a folder without one, made by other tools, is not checked)."""
+    meta = Path(cert_dir) / "cell.json"
+    if not meta.is_file():
+        return
+    try:
+        made_for = json.loads(meta.read_text()).get("cell")
+    except (OSError, ValueError, AttributeError) as exc:
+        raise SecureError(f"--secure {cert_dir}: unreadable cell.json ({exc})") from None
+    if made_for != cell:
+        raise SecureError(
+            f"--secure {cert_dir}: these certificates were made for cell {made_for!r}, "
+            f"not {cell!r} (make this cell's with `touchpath certs --out DIR --cell {cell}`)"
+        )
+
+
 def _rule(rid: str, messages: Sequence[str], key_exprs: Sequence[str], flow: str) -> dict[str, Any]:
     return {
         "id": rid,
@@ -216,6 +233,7 @@ def secure_config(
     ``rules`` is False), the transport's message size limit. The ``router`` certificate is
     trusted to relay only when ``connect`` is given (the node joins a router); on the hub it
     is refused like any unknown role."""
+    check_cell(cert_dir, cell)
     hub = endpoint(port)
     config = zenoh.Config()
     values: dict[str, Any] = {
