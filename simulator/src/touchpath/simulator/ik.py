@@ -235,13 +235,13 @@ class IKSolver:
             worst_p, worst_r = max(worst_p, res.pos_err), max(worst_r, res.rot_err)
             if not res.ok:
                 why = (
-                    f"IK failed at sample {k}: residual {res.pos_err:.3g} m, {res.rot_err:.3g} rad"
+                    f"IK failed at IK node {k}: residual {res.pos_err:.3g} m, {res.rot_err:.3g} rad"
                     + self._singularity_note(res.q, wrapped=k == 0)
                 )
                 return PathIKResult(out[:k], False, k, res.pos_err, res.rot_err, why)
             if k > 0 and float(np.max(np.abs(res.q - q_prev))) > max_jump:
                 jump = float(np.max(np.abs(res.q - q_prev)))
-                why = f"IK branch jump of {jump:.3g} rad at sample {k}" + self._singularity_note(
+                why = f"IK branch jump of {jump:.3g} rad at IK node {k}" + self._singularity_note(
                     q_prev, wrapped=False
                 )
                 return PathIKResult(out[:k], False, k, res.pos_err, res.rot_err, why)
