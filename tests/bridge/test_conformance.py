@@ -44,7 +44,7 @@ def test_conformance_passes_against_mock_server_subprocess(
         checks = run_checks(session, CELL, timeout_s=15.0)
     failed = [c for c in checks if not c.passed]
     assert not failed, failed
-    assert len(checks) == 13
+    assert len(checks) == 15
     assert "harmless: ok" in {c.name: c for c in checks}["check answers without motion"].detail
     server.terminate()
     _out, err = server.communicate(timeout=10)
@@ -105,7 +105,7 @@ def test_touchpath_conformance_passes_the_doc_executor_rule_by_rule(
     port: int, spawn: Callable[..., subprocess.Popen[str]], tmp_path: Path
 ) -> None:
     """`touchpath conformance` against the executor written from the docs alone (real time):
-    one PASS line per rule, the fault rule tested (not skipped), exit code 0."""
+    one PASS line per rule, the stop, busy and watchdog rules tested (not skipped), exit 0."""
     scene = tmp_path / "scene.json"
     scene.write_text(json.dumps({"boxes": [], "start": [0.4, 0.0, 0.3, 0.0, 0.0, 0.0]}))
     spawn(str(DOC_EXECUTOR), "--cell", CELL, "--port", str(port), "--scene", str(scene))
@@ -114,10 +114,9 @@ def test_touchpath_conformance_passes_the_doc_executor_rule_by_rule(
     print(out)
     lines = [ln for ln in out.splitlines() if ln.startswith(("PASS", "FAIL"))]
     assert conf.returncode == 0, out + err
-    assert len(lines) == 13 and all(ln.startswith("PASS") for ln in lines), out
-    fault = next(ln for ln in lines if "a fault is not cached" in ln)
-    assert "not tested" not in fault, fault
-    assert out.strip().endswith("13 of 13 rules passed")
+    assert len(lines) == 15 and all(ln.startswith("PASS") for ln in lines), out
+    assert not [ln for ln in lines if "not tested" in ln], out  # real time: all tested
+    assert out.strip().endswith("15 of 15 rules passed")
 
 
 class _FaultCachingNode(ExecutorNode):
@@ -218,6 +217,46 @@ def test_conformance_names_the_frame_of_a_state_after_a_turned_reference(
         assert "'planner-run-1'" in rule.detail and "--ref-quat" in rule.detail, rule
 
 
+class _NoWatchdogNode(ExecutorNode):
+    """A broken bridge: it never checks the planner's heartbeat during motion."""
+
+    def _watchdog(self) -> None:
+        pass
+
+
+class _SilentWhenBusyNode(ExecutorNode):
+    """A broken bridge: a trajectory arriving during motion gets no answer at all."""
+
+    def _on_trajectory(self, traj: Trajectory) -> None:
+        if self._current is None:
+            super()._on_trajectory(traj)
+
+
+@pytest.mark.parametrize(
+    ("node", "rule", "why"),
+    [
+        (_NoWatchdogNode, "the arm stops when the planner's heartbeat stops", "motion went on"),
+        (
+            _SilentWhenBusyNode,
+            "a trajectory during another's motion is rejected 'busy'",
+            "no result",
+        ),
+    ],
+)
+def test_conformance_fails_a_bridge_without_watchdog_or_busy_answer(
+    port: int, node: type[ExecutorNode], rule: str, why: str
+) -> None:
+    """In real time, a bridge that moves on when the planner's heartbeat stops, or that
+    leaves a trajectory during motion unanswered, fails that rule and passes the others."""
+    with (
+        open_session(make_config(port=port)) as session,
+        node(KinematicMockExecutor(time_scale=1.0), CELL, session),
+    ):
+        checks = {c.name: c for c in run_checks(session, CELL, timeout_s=5.0)}
+    assert not checks[rule].passed and why in checks[rule].detail, checks[rule]
+    assert [name for name, c in checks.items() if not c.passed] == [rule], checks
+
+
 def test_conformance_fails_a_cell_with_two_executors(port: int) -> None:
     """'one executor on the cell' fails, naming both, when two answer."""
     with (
@@ -235,15 +274,16 @@ def test_the_example_bridge_passes_touchpath_conformance(
     port: int, spawn: Callable[..., subprocess.Popen[str]]
 ) -> None:
     """docs/bridge.md's example (touchpath.bridge.example_bridge, a vendor-controlled arm in real
-    time) passes every rule, the fault rule included; at most about 150 lines."""
+    time) passes every rule, the stop, busy and watchdog rules tested; at most about 150
+    lines."""
     assert len(EXAMPLE.read_text().splitlines()) <= 160
     spawn("-m", "touchpath.bridge.example_bridge", "--cell", CELL, "--port", str(port))
     conf = spawn("-m", "touchpath.cli", "conformance", "--cell", CELL, "--port", str(port))
     out, err = conf.communicate(timeout=120)
     print(out)
     assert conf.returncode == 0, out + err
-    fault = next(ln for ln in out.splitlines() if "a fault is not cached" in ln)
-    assert fault.startswith("PASS") and "not tested" not in fault, fault
+    lines = [ln for ln in out.splitlines() if ln.startswith(("PASS", "FAIL"))]
+    assert len(lines) == 15 and not [ln for ln in lines if "not tested" in ln], out
 
 
 def test_the_example_bridge_reports_a_contact_in_the_protocols_convention(port: int) -> None:

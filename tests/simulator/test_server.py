@@ -136,9 +136,10 @@ def test_sim_server_passes_the_bridge_conformance_suite():
         checks = run_checks(session, CELL, timeout_s=30.0)
     failed = [c for c in checks if not c.passed]
     assert not failed, failed
-    assert len(checks) == 13
+    assert len(checks) == 15
     fault = next(c for c in checks if c.name.startswith("a fault is not cached"))
     assert fault.detail.startswith("fault ("), fault.detail
+    assert not [c for c in checks if "not tested" in c.detail], checks
 
 
 @pytest.mark.integration

@@ -10,7 +10,11 @@ up-and-down move at the current TCP pose, 4 mm/s), idempotent resend of that tra
 rejection of a NaN-free but invalid trajectory (too fast), the dry run when offered, that
 junk on the trajectory key is ignored and a command without payload answered with an error,
 a stop during the harmless move (a fault, not cached: after ``home`` the same id runs again),
-and the ``stop`` command. It prints ``PASS``/``FAIL`` per rule; exit code 0 when every rule
+a second trajectory during a slow move (rejected ``busy``), the watchdog (the planner's
+heartbeat stops during a slow move, its token kept: the arm must stop with a fault within
+1.5 s), and the ``stop`` command. The three rules that act during a slow (4 s) move say
+"not tested" when the executor finished it before they could act (faster than real time).
+It prints ``PASS``/``FAIL`` per rule; exit code 0 when every rule
 passes, 1 otherwise.
 
 On a real arm: clear the workspace, keep the e-stop at hand, and check the harmless move is
@@ -32,13 +36,18 @@ from dataclasses import asdict, dataclass
 
 import zenoh
 
-from touchpath.bridge.executor_client import ExecutorClient
+from touchpath.bridge.executor_client import PLANNER_ROLE, ExecutorClient
 from touchpath.bridge.node import describe_executors
 from touchpath.protocol import keys
-from touchpath.protocol.messages import PROTOCOL_VERSION, ExecutorState, Trajectory
+from touchpath.protocol.liveliness import Presence
+from touchpath.protocol.messages import PROTOCOL_VERSION, ExecutorState, Result, Trajectory
 from touchpath.protocol.session import add_session_arguments, config_from_args, open_session
 
 log = logging.getLogger(__name__)
+
+WATCHDOG_LIMIT_S = 1.5
+"""How soon after the planner's last heartbeat the arm must have stopped, s: the 0.5 s
+heartbeat timeout of docs/protocol.md section 8, its 0.1 s period and a loaded machine."""
 
 
 @dataclass(frozen=True)
@@ -257,10 +266,13 @@ class _Rules:
         assert replies[0].err is not None, "answered as if it were a command"
         return "reply error: " + replies[0].err.payload.to_bytes().decode(errors="replace")
 
-    def fault_not_cached(self) -> str:
+    def _slow_move(self, what: str) -> tuple[Trajectory, float] | str:
+        """Send a slow harmless move (4 s for 2 mm, so ``what`` lands while it runs) and wait
+        until the state shows it executing: the trajectory and its send time, or, when the
+        move ended first (an executor faster than real time), the "not tested" detail."""
         state = self.client.latest_state(self.timeout_s)
-        # A slow move (4 s for 2 mm): the stop must land while it runs. At the harmless
-        # move's 1 s, a loaded machine once answered the stop after the move had reached.
+        # At the harmless move's 1 s, a loaded machine once answered a stop after the move
+        # had reached.
         slow = self.up_m / 2.0
         traj = harmless_trajectory(state, self.ref_quat_xyzw, self.up_m, speed_m_s=slow)
         sent = time.monotonic()
@@ -269,7 +281,7 @@ class _Rules:
         while True:  # until the move is seen executing (or has already ended)
             st = self.client.latest_state(self.timeout_s)
             if st.mode == "executing" and st.trajectory_id == traj.trajectory_id:
-                break
+                return traj, sent
             try:
                 done = self.client.wait_result(traj.trajectory_id, 0.01)
             except TimeoutError:
@@ -279,21 +291,23 @@ class _Rules:
                 f"the slow harmless move was rejected: {done.reason}{self._frame_hint(state)}"
             )
             return (
-                f"not tested: the move ended ({done.outcome}) before a stop could be sent "
+                f"not tested: the move ended ({done.outcome}) before {what} could be sent "
                 "(an executor faster than real time); run it in real time to test this"
             )
-        stopped = self.client.command("stop", self.timeout_s)
-        assert stopped.ok, stopped.reason
-        first = self.client.wait_result(traj.trajectory_id, self.timeout_s + traj.times[-1])
+
+    @staticmethod
+    def _outran(first: Result, traj: Trajectory, sent: float) -> str:
+        """The "not tested" detail when ``first`` reached sooner than the move lasts (the
+        executor outran the wall clock, so what was sent came after the end), else ""."""
         took = time.monotonic() - sent
         if first.outcome == "reached" and took < traj.times[-1]:
-            # Reached sooner than the move lasts: the executor outran the wall clock and the
-            # stop came after the end. That is no fault of a real-time arm's stop handling.
             return (
                 f"not tested: the move reached after {took:.2f} s of its {traj.times[-1]:.1f} s "
                 "(an executor faster than real time); run it in real time to test this"
             )
-        assert first.outcome == "fault", f"stop during motion gave {first.outcome}"
+        return ""
+
+    def _home_to_idle(self, traj: Trajectory) -> None:
         home = self.client.command("home", self.timeout_s + 2 * traj.times[-1])
         assert home.ok, f"home refused: {home.reason}"
         try:
@@ -301,11 +315,77 @@ class _Rules:
         except TimeoutError:
             mode = self.client.latest_state(self.timeout_s).mode
             raise AssertionError(f"mode {mode} after home, expected idle") from None
+
+    def fault_not_cached(self) -> str:
+        running = self._slow_move("a stop")
+        if isinstance(running, str):
+            return running
+        traj, sent = running
+        stopped = self.client.command("stop", self.timeout_s)
+        assert stopped.ok, stopped.reason
+        first = self.client.wait_result(traj.trajectory_id, self.timeout_s + traj.times[-1])
+        outran = self._outran(first, traj, sent)
+        if outran:
+            return outran
+        assert first.outcome == "fault", f"stop during motion gave {first.outcome}"
+        self._home_to_idle(traj)
         again = self.client.run(traj, self.timeout_s + traj.times[-1])
         assert again.outcome in ("reached", "contact"), (
             f"resend after home gave {again.outcome} ({again.reason}): a fault must not be cached"
         )
         return f"fault ({first.reason}); home; the same id then {again.outcome}"
+
+    def busy(self) -> str:
+        running = self._slow_move("a second trajectory")
+        if isinstance(running, str):
+            return running
+        traj, sent = running
+        second = traj.model_copy(update={"trajectory_id": f"{traj.trajectory_id}-second"})
+        answer = self.client.run(second, self.timeout_s)
+        first = self.client.wait_result(traj.trajectory_id, self.timeout_s + traj.times[-1])
+        outran = self._outran(first, traj, sent)
+        if outran:
+            return outran
+        assert answer.outcome == "rejected" and answer.reason == "busy", (
+            f"a trajectory during another's motion gave {answer.outcome} ({answer.reason!r}); "
+            "expected rejected, reason 'busy'"
+        )
+        assert first.outcome in ("reached", "contact"), (
+            f"the move under way gave {first.outcome} ({first.reason}) after the busy answer"
+        )
+        return f"rejected 'busy'; the move under way then {first.outcome}"
+
+    def watchdog(self) -> str:
+        presence = self.client.presence
+        assert presence is not None, "conformance runs as the planner"
+        running = self._slow_move("the heartbeat's silence")
+        if isinstance(running, str):
+            return running
+        traj, sent = running
+        silent = time.monotonic()
+        presence.stop_heartbeat()  # a frozen planner: the token stays, the beats stop
+        try:
+            first = self.client.wait_result(traj.trajectory_id, self.timeout_s + traj.times[-1])
+            halted = time.monotonic() - silent
+        finally:
+            # Back as a planner that beats again (a fresh token: the old one is closed).
+            presence.close()
+            self.client.presence = Presence(
+                self.session, self.cell, PLANNER_ROLE, sender="conformance"
+            )
+        outran = self._outran(first, traj, sent)
+        if outran:
+            return outran
+        assert first.outcome == "fault", (
+            f"motion went on without the planner's heartbeat: {first.outcome} after "
+            f"{halted:.2f} s ({first.reason}); expected fault, 'planner heartbeat lost'"
+        )
+        assert halted < WATCHDOG_LIMIT_S, (
+            f"the arm stopped {halted:.2f} s after the last beat, over {WATCHDOG_LIMIT_S} s"
+        )
+        time.sleep(0.3)  # two heartbeat periods: the executor hears the planner again
+        self._home_to_idle(traj)
+        return f"fault ({first.reason}) {halted:.2f} s after the heartbeat stopped; home; idle"
 
     def stop(self) -> str:
         reply = self.client.command("stop", self.timeout_s, command_id="conformance-stop")
@@ -351,6 +431,8 @@ def run_checks(
             ("junk on the trajectory key is ignored", rules.junk),
             ("a command without payload gets an error reply", rules.empty_command),
             ("a fault is not cached: after home the same id runs", rules.fault_not_cached),
+            ("a trajectory during another's motion is rejected 'busy'", rules.busy),
+            ("the arm stops when the planner's heartbeat stops", rules.watchdog),
             ("stop command is answered", rules.stop),
         ):
             check(name, fn)
