@@ -91,3 +91,18 @@ def test_stop_halts_a_paced_execution() -> None:
     mock.home()
     assert mock.state().mode == "idle"
     assert np.allclose(mock.state().tcp_pose[:3], [0.4, 0.0, 0.3])
+
+
+def test_the_rotation_check_takes_a_half_turn_and_refuses_beyond_it() -> None:
+    """A rotation vector of length pi (+ a rounding ulp: a tool down from an identity R_ref)
+    passes the kit's check_rotation; pi + 1e-6 is refused 'invalid' at its pose."""
+    from touchpath.bridge.checks import check_rotation
+
+    def turned(angle: float):  # type: ignore[no-untyped-def]
+        traj = straight_trajectory()
+        poses = [[*p[:3], angle, 0.0, 0.0] for p in traj.poses]
+        return traj.model_copy(update={"poses": poses})
+
+    assert check_rotation(turned(np.pi + 4e-16)) is None
+    refused = check_rotation(turned(np.pi + 1e-6))
+    assert refused is not None and refused.kind == "invalid" and refused.sample == 0

@@ -74,7 +74,8 @@ def check_rotation(traj: Trajectory, max_angle_rad: float = np.pi) -> Failure | 
     r = np.asarray(traj.poses)[:, 3:]
     angles = np.linalg.norm(r, axis=1)
     i = int(np.argmax(angles))
-    if angles[i] > max_angle_rad:
+    # 1e-9 over: a half turn (tool down from an identity R_ref) comes out at pi + ulp.
+    if angles[i] > max_angle_rad + 1e-9:
         return Failure(
             i,
             "invalid",
