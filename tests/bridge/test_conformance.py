@@ -3,6 +3,7 @@ backend that moves on an invalid trajectory."""
 
 from __future__ import annotations
 
+import argparse
 import json
 import subprocess
 import time
@@ -169,6 +170,52 @@ def test_conformance_does_not_fail_an_executor_faster_than_real_time(port: int) 
     rule says it was not tested instead of failing a stop it could not see."""
     rule = _fault_rule(0.25, port)
     assert rule.passed and rule.detail.startswith("not tested: the move reached"), rule
+
+
+class _FaultsSlowMoves(KinematicMockExecutor):
+    """A broken backend: any move longer than 2 s ends at once in a hardware fault."""
+
+    def execute(self, traj: Trajectory, should_stop: Callable[[], bool]) -> Result:
+        if traj.times[-1] > 2.0:
+            return self._result(traj, "fault", "drive error", None, 0.0, "none")
+        return super().execute(traj, should_stop)
+
+
+SLOW_RULES = (
+    "a fault is not cached: after home the same id runs",
+    "a trajectory during another's motion is rejected 'busy'",
+    "the arm stops when the planner's heartbeat stops",
+)
+
+
+def test_a_slow_move_that_faults_fails_the_three_slow_rules_not_skips_them(port: int) -> None:
+    """The stop, busy and watchdog rules fail, naming the fault, when their slow move ends
+    in a fault before they act; only a move that reached its end is "not tested"."""
+    with (
+        open_session(make_config(port=port)) as session,
+        ExecutorNode(_FaultsSlowMoves(time_scale=1.0), CELL, session),
+    ):
+        checks = {c.name: c for c in run_checks(session, CELL, timeout_s=10.0)}
+    for name in SLOW_RULES:
+        assert not checks[name].passed and "ended fault" in checks[name].detail, checks[name]
+        assert "drive error" in checks[name].detail
+
+
+def test_the_summary_counts_rules_not_tested(port: int, capsys: Any) -> None:
+    """`touchpath conformance` against an executor with no pacing at all passes every
+    rule but says in its last line that the three slow-move rules were not tested."""
+    from touchpath.bridge.conformance import add_arguments, run
+
+    parser = argparse.ArgumentParser()
+    add_arguments(parser)
+    args = parser.parse_args(["--cell", CELL, "--port", str(port)])
+    with (
+        open_session(make_config(port=port)) as session,
+        ExecutorNode(KinematicMockExecutor(time_scale=0.0), CELL, session),
+    ):
+        code = run(args)
+    last = capsys.readouterr().out.strip().splitlines()[-1]
+    assert code == 0 and last == "15 of 15 rules passed (3 not tested: see their lines)", last
 
 
 class _NoJumpMock(KinematicMockExecutor):

@@ -312,3 +312,25 @@ def test_a_backend_failing_in_execute_and_state_gets_a_fault_and_the_node_serves
     mock.broken = False
     again = client.run(straight_trajectory(trajectory_id="t-after"), timeout_s=5.0)
     assert again.outcome == "reached", again
+
+
+class _StoppedAsHomeEnds(KinematicMockExecutor):
+    """A backend whose home completes (idle, at home) just as a stop is recorded."""
+
+    node: ExecutorNode | None = None
+
+    def home(self) -> None:
+        super().home()
+        assert self.node is not None and self.node._current is not None
+        self.node._current.stop_reason = REASON_STOPPED  # what the stop command sets
+
+
+def test_a_stop_that_lands_as_homing_ends_leaves_home_ok(serve: Serve) -> None:
+    """The arm reached home and is idle when the stop is recorded: the home reply is ok
+    (the stop changed nothing), not 'interrupted'."""
+    mock = _StoppedAsHomeEnds()
+    node, client = serve(mock)
+    mock.node = node
+    reply = client.command("home", 5.0)
+    assert reply.ok and reply.reason == "", reply
+    assert client.latest_state().mode == "idle"

@@ -85,9 +85,7 @@ def _engine_or_skip() -> None:
 def _wait_for_cell(port: int, certs: Path, timeout_s: float) -> list[str]:
     """Wait (on liveliness, through the router, as the cell's monitor) for the planner and the
     executor; the roles missing."""
-    config = secure_config(
-        certs, "monitor", CELL, port, connect=[f"tls/127.0.0.1:{port}"], listen=["tls/127.0.0.1:0"]
-    )
+    config = secure_config(certs, "monitor", CELL, port, connect=[f"tls/127.0.0.1:{port}"])
     with open_session(config) as session:
         watchers = [PeerWatcher(session, CELL, role) for role in ("planner", "executor")]
         try:

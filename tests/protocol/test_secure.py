@@ -291,6 +291,42 @@ def _drained(q: queue.Queue[Any]) -> bool:
     return empty
 
 
+def test_a_node_told_to_connect_listens_on_nothing_and_still_drives_the_executor(
+    certs: tuple[Path, Path], executor: tuple[_Executor, int]
+) -> None:
+    """With --connect (joining a router) a node listens on no endpoint, so the router's
+    relay right holds on the link it opened alone; over that link the planner's trajectory,
+    heartbeat and command still arrive."""
+    ex, port = executor
+    config = secure_config(certs[0], "planner", CELL, port, connect=[f"tls/127.0.0.1:{port}"])
+    assert json.loads(config.get_json("listen/endpoints")) == []
+    with open_session(config) as session:
+        assert _wait(lambda: connected(session))
+        replies = _probe(session, "planner")
+    assert replies == [b"ok"]
+    assert {"command", "heartbeat", "trajectory"} <= {kind for kind, _ in ex.drain()}
+
+
+def test_a_hub_node_linked_to_a_router_is_told_to_pass_connect(
+    certs: tuple[Path, Path], port: int
+) -> None:
+    """A node without --connect whose hub port is a Zenoh router (the container
+    deployment's): its rules would refuse what the router relays, so connection_problem
+    says so and names the --connect to pass; with --connect it is no problem."""
+    router = secure_config(certs[0], "router", CELL, port, listen=[f"tls/127.0.0.1:{port}"])
+    router.insert_json5("mode", '"router"')
+    with open_session(router):
+        with open_session(secure_config(certs[0], "operator", CELL, port)) as hub_node:
+            why = connection_problem(hub_node, certs[0], port, expect_peer=True)
+        assert why is not None and f"pass --connect tls/127.0.0.1:{port}" in why, why
+        joined = secure_config(certs[0], "operator", CELL, port, connect=[f"tls/127.0.0.1:{port}"])
+        with open_session(joined) as member:
+            assert (
+                connection_problem(member, certs[0], port, expect_peer=True, joins_router=True)
+                is None
+            )
+
+
 def test_only_a_node_that_joins_a_router_trusts_the_router_certificate() -> None:
     """The router's relay right is in a node's rules only when it connects out to a router;
     on the hub (no --connect) the router certificate matches no policy."""

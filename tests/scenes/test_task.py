@@ -119,6 +119,7 @@ def test_unknown_scene_lists_the_valid_names():
         (lambda d: d["clearing_control_points"][-1].__setitem__(0, 9.0), "taught ends"),
         (lambda d: d.update(control_points=[d["control_points"][0]] * 3), "same pose"),
         (lambda d: d.update(perturbation={"bodies": ["cabinet"], "sigma_m": 1.0}), "sigma_m"),
+        (lambda d: d.update(noise_sigma=1e308), "noise_sigma"),
     ],
 )
 def test_bad_task_files_give_clear_errors(tmp_path, change, expected):
@@ -193,3 +194,13 @@ def test_params_name_a_planner_preset(name):
     task = load_task(name)
     assert task.params in params.preset_names()
     params.preset(task.params, **task.param_overrides)
+
+
+def test_the_task_files_noise_bound_is_the_protocols():
+    """A task file's noise_sigma is capped where the protocol caps reset_scene's and a job's
+    (scenes does not import the protocol, so the two numbers are held equal here)."""
+    from touchpath.protocol.messages_base import MAX_NOISE_SIGMA
+    from touchpath.scenes.task import TaskSpec
+
+    bound = TaskSpec.model_fields["noise_sigma"].metadata
+    assert any(getattr(m, "le", None) == MAX_NOISE_SIGMA for m in bound), bound

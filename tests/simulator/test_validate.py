@@ -268,15 +268,19 @@ def test_check_agrees_with_execute_on_perturbed_taught_paths(
     assert any(verdicts) and not all(verdicts)
 
 
-@pytest.mark.parametrize("norm", [2.0 * np.pi + 0.01, 1e20, 1e154])
+@pytest.mark.parametrize("no_jump", [False, True])
+@pytest.mark.parametrize("first", [False, True])
+@pytest.mark.parametrize("norm", [2.0 * np.pi + 0.01, 1e20, 1e200])
 def test_an_absurd_rotation_vector_is_rejected_by_check_and_execute_without_motion(
-    task: TaskSpec, executor: MujocoExecutor, norm: float
+    task: TaskSpec, norm: float, first: bool, no_jump: bool
 ) -> None:
-    """A finite rotation vector past 2 pi (to 1e154 rad) is `invalid` at its sample, in the
-    dry run and in execute alike, and the arm does not move (it gave an executor error)."""
+    """A finite rotation vector past 2 pi (to 1e200 rad), at the first or a middle sample,
+    with or without no_jump, is `invalid` at its sample, in the dry run and in execute alike,
+    and the arm does not move (it gave an executor error, or a jump's reason)."""
+    executor = MujocoExecutor(SCENE, no_jump=no_jump)
     X = _taught(task)
     traj, poses, _times = _sampled(task, X)
-    k = len(poses) // 2
+    k = 0 if first else len(poses) // 2
     bad = poses.copy()
     bad[k, 3:] = norm * np.array([0.6, 0.8, 0.0])
     traj = traj.model_copy(update={"poses": bad.tolist()})

@@ -9,13 +9,14 @@ of docs/protocol.md per line: presence and heartbeat, one executor on the cell, 
 up-and-down move at the current TCP pose, 4 mm/s), idempotent resend of that trajectory id,
 rejection of a NaN-free but invalid trajectory (too fast), the dry run when offered, that
 junk on the trajectory key is ignored and a command without payload answered with an error,
-a stop during the harmless move (a fault, not cached: after ``home`` the same id runs again),
+a stop during a slow harmless move (a fault, not cached: after ``home`` the same id runs
+again; the conformance stops and faults the arm on purpose here, and in the watchdog rule),
 a second trajectory during a slow move (rejected ``busy``), the watchdog (the planner's
 heartbeat stops during a slow move, its token kept: the arm must stop with a fault within
-1.5 s), and the ``stop`` command. The three rules that act during a slow (4 s) move say
-"not tested" when the executor finished it before they could act (faster than real time).
-It prints ``PASS``/``FAIL`` per rule; exit code 0 when every rule
-passes, 1 otherwise.
+``--planner-timeout`` + 1 s), and the ``stop`` command. The three rules that act during a
+slow (4 s) move say "not tested" when the executor reached its end before they could act
+(faster than real time), and the summary line counts them. It prints ``PASS``/``FAIL`` per
+rule; exit code 0 when every rule passes, 1 otherwise.
 
 On a real arm: clear the workspace, keep the e-stop at hand, and check the harmless move is
 harmless for your cell (``--up-m`` sets its size). Its orientation is the current TCP pose's
@@ -45,9 +46,10 @@ from touchpath.protocol.session import add_session_arguments, config_from_args, 
 
 log = logging.getLogger(__name__)
 
-WATCHDOG_LIMIT_S = 1.5
-"""How soon after the planner's last heartbeat the arm must have stopped, s: the 0.5 s
-heartbeat timeout of docs/protocol.md section 8, its 0.1 s period and a loaded machine."""
+WATCHDOG_MARGIN_S = 1.0
+"""How soon after the executor's planner timeout (0.5 s by default, docs/protocol.md section
+8) the arm must have stopped once the heartbeat stops, s: its 0.1 s period and a loaded
+machine."""
 
 
 @dataclass(frozen=True)
@@ -115,7 +117,9 @@ class _Rules:
         timeout_s: float,
         ref_quat_xyzw: Sequence[float],
         up_m: float,
+        planner_timeout_s: float = 0.5,
     ) -> None:
+        self.planner_timeout_s = planner_timeout_s
         self.session = session
         self.cell = cell
         self.client = client
@@ -287,8 +291,9 @@ class _Rules:
             except TimeoutError:
                 assert time.monotonic() < deadline, "the harmless move was never executing"
                 continue
-            assert done.outcome != "rejected", (
-                f"the slow harmless move was rejected: {done.reason}{self._frame_hint(state)}"
+            assert done.outcome == "reached", (
+                f"the slow harmless move ended {done.outcome} before {what} could be sent: "
+                f"{done.reason}{self._frame_hint(state)}"
             )
             return (
                 f"not tested: the move ended ({done.outcome}) before {what} could be sent "
@@ -343,10 +348,11 @@ class _Rules:
         second = traj.model_copy(update={"trajectory_id": f"{traj.trajectory_id}-second"})
         answer = self.client.run(second, self.timeout_s)
         first = self.client.wait_result(traj.trajectory_id, self.timeout_s + traj.times[-1])
-        outran = self._outran(first, traj, sent)
+        busy = answer.outcome == "rejected" and answer.reason == "busy"
+        outran = "" if busy else self._outran(first, traj, sent)
         if outran:
             return outran
-        assert answer.outcome == "rejected" and answer.reason == "busy", (
+        assert busy, (
             f"a trajectory during another's motion gave {answer.outcome} ({answer.reason!r}); "
             "expected rejected, reason 'busy'"
         )
@@ -380,8 +386,10 @@ class _Rules:
             f"motion went on without the planner's heartbeat: {first.outcome} after "
             f"{halted:.2f} s ({first.reason}); expected fault, 'planner heartbeat lost'"
         )
-        assert halted < WATCHDOG_LIMIT_S, (
-            f"the arm stopped {halted:.2f} s after the last beat, over {WATCHDOG_LIMIT_S} s"
+        limit = self.planner_timeout_s + WATCHDOG_MARGIN_S
+        assert halted < limit, (
+            f"the arm stopped {halted:.2f} s after the last beat, over {limit:g} s "
+            f"(--planner-timeout {self.planner_timeout_s:g} s + {WATCHDOG_MARGIN_S:g} s)"
         )
         time.sleep(0.3)  # two heartbeat periods: the executor hears the planner again
         self._home_to_idle(traj)
@@ -400,8 +408,10 @@ def run_checks(
     timeout_s: float = 10.0,
     ref_quat_xyzw: Sequence[float] = (0.0, 0.0, 0.0, 1.0),
     up_m: float = 0.002,
+    planner_timeout_s: float = 0.5,
 ) -> list[Check]:
-    """Run every check against the executor of ``cell``; stops early if it is absent."""
+    """Run every check against the executor of ``cell``; stops early if it is absent.
+    ``planner_timeout_s``: the executor's own planner timeout (its ``--planner-timeout``)."""
     checks: list[Check] = []
 
     def check(name: str, fn: Callable[[], str]) -> bool:
@@ -414,7 +424,7 @@ def run_checks(
             return False
 
     with ExecutorClient(session, cell, sender="conformance") as client:
-        rules = _Rules(session, cell, client, timeout_s, ref_quat_xyzw, up_m)
+        rules = _Rules(session, cell, client, timeout_s, ref_quat_xyzw, up_m, planner_timeout_s)
         if not check("presence and heartbeat", rules.presence):
             return checks
         # The executor must hear our planner heartbeat before it moves.
@@ -449,6 +459,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="X,Y,Z,W",
         help="reference orientation of the harmless move",
     )
+    parser.add_argument(
+        "--planner-timeout",
+        type=float,
+        default=0.5,
+        metavar="S",
+        help="the executor's planner heartbeat timeout, s (its own --planner-timeout): the "
+        "watchdog rule wants the arm stopped within S + 1 s of the last beat",
+    )
     parser.add_argument("--json", action="store_true", help="print the checks as JSON")
     add_session_arguments(parser)
 
@@ -457,15 +475,17 @@ def run(args: argparse.Namespace) -> int:
     """Run the checks and print them; 0 if all passed, 1 otherwise."""
     ref = [float(v) for v in args.ref_quat.split(",")]
     with open_session(config_from_args(args)) as session:
-        checks = run_checks(session, args.cell, args.timeout, ref, args.up_m)
+        checks = run_checks(session, args.cell, args.timeout, ref, args.up_m, args.planner_timeout)
     passed = sum(c.passed for c in checks)
+    untested = sum(c.passed and c.detail.startswith("not tested") for c in checks)
     if args.json:
         print(json.dumps([asdict(c) for c in checks], indent=2))
     else:
         print(f"conformance of the executor on cell {args.cell!r} (docs/protocol.md):")
         for c in checks:
             print(f"{'PASS' if c.passed else 'FAIL'}  {c.name}: {c.detail}")
-        print(f"{passed} of {len(checks)} rules passed")
+        skipped = f" ({untested} not tested: see their lines)" if untested else ""
+        print(f"{passed} of {len(checks)} rules passed{skipped}")
     return 0 if checks and passed == len(checks) else 1
 
 

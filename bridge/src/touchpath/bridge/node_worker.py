@@ -134,10 +134,12 @@ class NodeWorker:
             if cmd.action == "home":
                 self.executor.home()
                 # A stop during homing leaves the arm where it halted: not home, so not ok.
+                # One that came as homing ended (the arm idle at home) changed nothing.
+                cut = job.stop_reason is not None and self._mode() != "idle"
                 reply = CommandReply(
                     command_id=cmd.command_id,
-                    ok=job.stop_reason is None,
-                    reason=f"home interrupted: {job.stop_reason}" if job.stop_reason else "",
+                    ok=not cut,
+                    reason=f"home interrupted: {job.stop_reason}" if cut else "",
                 )
             else:
                 reply = self.executor.configure(cmd)
@@ -194,6 +196,13 @@ class NodeWorker:
 
     def _reply(self, query: zenoh.Query, msg: Message) -> None:
         answer_query(query, msg, self._sequencer)
+
+    def _mode(self) -> str:
+        try:
+            return str(self.executor.state().mode)
+        except Exception:
+            log.exception("executor state unreadable")
+            return "unknown"
 
     def _joints(self) -> list[float]:
         # A backend whose state() fails (a vendor read error, a non-finite reading) still

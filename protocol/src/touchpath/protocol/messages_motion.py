@@ -245,11 +245,12 @@ class ExecutorState(Message):
     joint_positions: Vector
     """Joint positions, rad."""
     tcp_pose: Pose
-    """Current TCP pose, base frame (rotation relative to the current trajectory's R_ref,
-    or to the identity when idle with no trajectory)."""
+    """Current TCP pose, base frame; rotation relative to the R_ref of the trajectory named
+    in ``trajectory_id``, the identity when that is None (docs/protocol.md section 5.4)."""
     wrench: Wrench
     """Current measured wrench on the held object, base frame, about the TCP."""
     trajectory_id: str | None = None
-    """The trajectory being executed or homed from, else None."""
+    """The trajectory executing or last executed (one that moved), or None (before the
+    first, or when an executor clears it once idle)."""
     progress: Fraction = 0.0
     """Fraction of the current trajectory's samples passed, 0..1."""

@@ -231,8 +231,9 @@ def secure_config(
     TLS only on loopback (hub ``tls/127.0.0.1:port`` and an ephemeral port, unless
     ``listen``/``connect`` are given), mutual TLS, the access-control rules (unless
     ``rules`` is False), the transport's message size limit. The ``router`` certificate is
-    trusted to relay only when ``connect`` is given (the node joins a router); on the hub it
-    is refused like any unknown role."""
+    trusted to relay only when ``connect`` is given (the node joins a router, and then
+    listens on nothing unless ``listen`` is given); on the hub it is refused like any
+    unknown role."""
     check_cell(cert_dir, cell)
     hub = endpoint(port)
     config = zenoh.Config()
@@ -245,6 +246,10 @@ def secure_config(
         "transport/link/tls": tls_section(cert_dir, role),
         "transport/link/rx/max_message_size": MAX_MESSAGE_BYTES,
     }
+    if connect and not listen:
+        # Joining a router: listen on nothing, so the relay right given to the router's
+        # certificate is on this link alone (nobody can dial in claiming to be the router).
+        values["listen/endpoints"] = []
     if not listen:
         values["listen/exit_on_failure"] = False  # the hub port belongs to another node
     if rules:
@@ -283,12 +288,15 @@ def connection_problem(
     expect_peer: bool,
     timeout_s: float = 2.0,
     host: str = "127.0.0.1",
+    joins_router: bool = False,
 ) -> str | None:
     """Why a secure session reaches nobody, or None when it is linked (or need not be).
 
     ``expect_peer``: this node cannot be alone (a client, or a node that found the hub port
     taken before opening). Waits up to ``timeout_s`` for a link; then says whether a node
-    listens on the hub port but refused our certificate, or none listens.
+    listens on the hub port but refused our certificate, or none listens. A link to a Zenoh
+    router when the node was not told to join one (``joins_router``: ``--connect`` given)
+    is a problem too: its rules refuse what the router relays, so every query would time out.
     """
     if not expect_peer:
         return None
@@ -304,13 +312,20 @@ def connection_problem(
                 )
             return f"connected to nothing: no node listens on {where}"
         time.sleep(0.05)
+    if not joins_router and list(session.info.routers_zid()):
+        return (
+            f"{endpoint(port, host)} is a Zenoh router (the container deployment's?), and on "
+            f"the hub a node refuses what a router relays: pass --connect "
+            f"{endpoint(port, host)} to join it"
+        )
     return None
 
 
 # --- the container deployment's configs (deploy/zenoh/secure/) ------------------------------
 
 CONTAINER_CERTS = "/etc/touchpath/certs"
-"""Where docker-compose.yml mounts the certificate folder in every container."""
+"""Where docker-compose.yml mounts, in each container, the CA and that service's own
+certificate and key (the containers take ZENOH_CONFIG, not --secure, so no cell.json)."""
 
 
 def router_template(

@@ -238,4 +238,6 @@ def secure_problem(
         return None
     from touchpath.protocol.secure import connection_problem
 
-    return connection_problem(session, args.secure, hub_port(args), expect_peer=True)
+    return connection_problem(
+        session, args.secure, hub_port(args), expect_peer=True, joins_router=bool(args.connect)
+    )

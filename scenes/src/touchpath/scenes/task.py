@@ -191,7 +191,9 @@ class TaskSpec(_Strict):
     contact_force_threshold_n: float = Field(gt=0.0)
     tcp_speed_m_s: float = Field(gt=0.0, le=2.0)
     max_attempts: int = Field(default=20, ge=1)
-    noise_sigma: float = Field(default=0.0, ge=0.0)
+    # At most the protocol's MAX_NOISE_SIGMA (scenes does not depend on the protocol; a test
+    # holds the two equal): a job with more would be refused on the wire.
+    noise_sigma: float = Field(default=0.0, ge=0.0, le=100.0)
     """Table 3 noise level for this task (N and N·m, per wrench component)."""
     paper: PaperFigures | None = None
     """The paper's figures (Tables 2 and 3) for its three tasks; None for our own scenes."""

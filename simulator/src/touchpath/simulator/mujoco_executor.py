@@ -262,19 +262,18 @@ class MujocoExecutor(Executor):
     def _validate(
         self, traj: Trajectory, ik: IKSolver, should_stop: Callable[[], bool] | None = None
     ) -> Verdict:
+        # Both after the checks of the values alone: a 1e200 rad rotation vector is refused
+        # as such, before anything turns it into a matrix.
         if self.no_jump:
-            jump = self._jump(traj)
-            if jump:
-                return Verdict(None, 0, "invalid", jump)
+            # Within the tolerance the arm starts where it is: IK from its joints, its branch.
+            return validate_trajectory(
+                traj, ik, self.workspace, self.max_tcp_speed, MAX_TCP_ANGULAR_SPEED,
+                self.sim.joints, should_stop, lambda: self._jump(traj),
+            )  # fmt: skip
         return validate_trajectory(
-            traj,
-            ik,
-            self.workspace,
-            self.max_tcp_speed,
-            MAX_TCP_ANGULAR_SPEED,
-            ik_start(traj, self.sim, self.home_q),
-            should_stop,
-        )
+            traj, ik, self.workspace, self.max_tcp_speed, MAX_TCP_ANGULAR_SPEED,
+            lambda: ik_start(traj, self.sim, self.home_q), should_stop,
+        )  # fmt: skip
 
     def _jump(self, traj: Trajectory) -> str:
         """With ``no_jump``: why the first pose is too far from the TCP to start at ("" when

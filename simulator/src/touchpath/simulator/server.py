@@ -21,6 +21,7 @@ import sys
 
 from touchpath.bridge.executor import Executor
 from touchpath.bridge.serve import add_executor_arguments, serve_executor, setup_logging
+from touchpath.protocol.messages_base import MAX_NOISE_SIGMA
 
 __all__ = ["add_arguments", "run"]
 
@@ -72,8 +73,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Serve the simulator until SIGINT/SIGTERM; returns the exit code."""
     setup_logging(args)
-    if args.noise is not None and not args.noise >= 0.0:
-        print(f"touchpath sim: --noise must be >= 0, got {args.noise}", file=sys.stderr)
+    if args.noise is not None and not 0.0 <= args.noise <= MAX_NOISE_SIGMA:
+        print(
+            f"touchpath sim: --noise must be in [0, {MAX_NOISE_SIGMA:g}] N, got {args.noise}",
+            file=sys.stderr,
+        )
         return 2
     if args.scene is not None:
         from touchpath.scenes.task import TaskError, load_task  # light: pydantic only

@@ -77,10 +77,14 @@ def validate_trajectory(
     workspace: Workspace,
     max_tcp_speed: float,
     max_tcp_angular_speed: float,
-    q_start: np.ndarray,
+    q_start: np.ndarray | Callable[[], np.ndarray],
     should_stop: Callable[[], bool] | None = None,
+    start_check: Callable[[], str] | None = None,
 ) -> Verdict:
-    """Check ``traj`` as the executor does before motion; IK warm-started from ``q_start`` (6,).
+    """Check ``traj`` as the executor does before motion; IK warm-started from ``q_start`` (6,),
+    or from what ``q_start()`` gives once the values are known sane. ``start_check()``, run
+    after the checks of the values alone, returns why the arm cannot start at the first
+    pose ("" when it can): an ``invalid`` at sample 0.
 
     ``workspace`` is a :class:`touchpath.geometry.workspace.Workspace`; ``max_tcp_speed`` (m/s) the
     executor's own ceiling (the trajectory's ``max_tcp_speed_m_s`` may only lower it).
@@ -99,7 +103,8 @@ def validate_trajectory(
         return _fail(0, "invalid", f"frame must be 'base', got {traj.frame!r}")
     if len(times) < 2 or np.any(np.diff(times) <= 0.0):
         return _fail(0, "invalid", "times must be strictly increasing")
-    angles = np.linalg.norm(poses[:, 3:], axis=1)  # (M,)
+    with np.errstate(over="ignore"):  # 1e200 squared is inf, still over the bound
+        angles = np.linalg.norm(poses[:, 3:], axis=1)  # (M,)
     k = int(np.argmax(angles))
     if angles[k] > MAX_ROTATION_RAD:
         # Finite but absurd (1e20 rad): IK would work on an alias of it, or overflow.
@@ -109,6 +114,10 @@ def validate_trajectory(
             f"pose {k} rotates {angles[k]:.6g} rad from the reference, over 2 pi "
             f"({MAX_ROTATION_RAD:.4f} rad): no planner means that",
         )
+    if start_check is not None:
+        why = start_check()
+        if why:
+            return _fail(0, "invalid", why)
     k = workspace.first_outside(poses[:, :3])
     if k >= 0:
         why = workspace.violation(poses[:, :3])
@@ -118,7 +127,8 @@ def validate_trajectory(
     if why:
         return _fail(_speed_sample(why), "speed", why)
     R_ref = quat_xyzw_to_matrix(quat)
-    plan, why = plan_joints(ik, poses, times, R_ref, q_start, should_stop=should_stop)
+    q0 = q_start() if callable(q_start) else q_start
+    plan, why = plan_joints(ik, poses, times, R_ref, q0, should_stop=should_stop)
     if why == STOPPED:
         return _fail(0, STOPPED_KIND, why)
     if plan is None:
