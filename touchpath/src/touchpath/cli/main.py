@@ -132,6 +132,7 @@ COMMANDS: Mapping[str, Subcommand] = _table(
     Subcommand(
         "mock", "touchpath.bridge.mock_server", "serve the kinematic mock executor (no MuJoCo)"
     ),
+    Subcommand("command", "touchpath.bridge.command_cli", "send home or stop to the executor"),
     Subcommand(
         "certs",
         "touchpath.cli.certs",
