@@ -133,3 +133,21 @@ def test_a_trajectory_in_another_frame_is_rejected_before_the_backend(serve: Ser
     result = client.run(tool)
     assert result.outcome == "rejected" and "frame must be 'base'" in result.reason
     assert mock.executions == 0
+
+
+def test_a_fast_tool_turn_is_rejected_before_the_backend(serve: Serve) -> None:
+    """A path that turns the tool 3 rad about z in 0.1 s (30 rad/s) without moving is outside
+    the default 2 rad/s envelope: 'speed', naming the rate, by check and execute, and the
+    backend never moves; the same turn over 3 s passes."""
+    base = straight_trajectory(trajectory_id="t-turn", goal=(0.4, 0.0, 0.3), samples=2)
+    p = base.poses[0][:3]
+    fast = base.model_copy(update={"poses": [[*p, 0, 0, 0], [*p, 0, 0, 3.0]], "times": [0, 0.1]})
+    turn = Envelope().violation(fast)
+    assert turn is not None and turn.kind == "speed" and "30.000 rad/s" in turn.reason, turn
+    slow = fast.model_copy(update={"trajectory_id": "t-slow-turn", "times": [0, 3.0]})
+    assert Envelope().violation(slow) is None
+    mock = KinematicMockExecutor()
+    _node, client = serve(mock)
+    reply = client.check(fast)
+    assert not reply.ok and reply.reason_kind == "speed" and "turns the tool" in reply.reason
+    assert client.run(fast).outcome == "rejected" and mock.executions == 0

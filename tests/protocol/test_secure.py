@@ -327,11 +327,18 @@ def test_a_hub_node_linked_to_a_router_is_told_to_pass_connect(
             )
 
 
-def test_only_a_node_that_joins_a_router_trusts_the_router_certificate() -> None:
-    """The router's relay right is in a node's rules only when it connects out to a router;
-    on the hub (no --connect) the router certificate matches no policy."""
+def test_only_a_node_that_joins_a_router_trusts_the_router_certificate(
+    certs: tuple[Path, Path],
+) -> None:
+    """The router's relay right is in a node's rules only when it connects out to a router
+    and listens on nothing; on the hub (no --connect), or with a --listen of its own, the
+    router certificate matches no policy."""
     hub = acl(CELL)
     joined = acl(CELL, trust_router=True)
+    # A node given --connect and a --listen of its own takes calls in: no router trust.
+    both = secure_config(certs[0], "planner", CELL, 7447, connect=["tls/a:1"], listen=["tls/b:2"])
+    policies = json.loads(both.get_json("access_control"))["policies"]
+    assert all("router" not in p["subjects"] for p in policies)
     assert all("router" not in p["subjects"] for p in hub["policies"])
     (relay,) = [p for p in joined["policies"] if p["subjects"] == ["router"]]
     assert relay["rules"] == ["egress", "relay"]

@@ -35,6 +35,25 @@ def segment_speeds(traj: Trajectory) -> np.ndarray:
     return geometry_segment_speeds(traj.poses, traj.times)
 
 
+def segment_turn_rates(traj: Trajectory) -> np.ndarray:
+    """Per segment, the angle the tool turns between consecutive samples over their time
+    step (M-1,), rad/s. The samples share one R_ref, so the turn is that of
+    ``Rot(r[i+1]) Rot(r[i])^T``; its angle comes from the trace."""
+    r = np.asarray(traj.poses, dtype=float)[:, 3:]  # (M, 3)
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        theta = np.linalg.norm(r, axis=1)  # (M,)
+        k = np.where(theta[:, None] > 1e-12, r / theta[:, None], 0.0)  # (M, 3) unit axes
+        K = np.zeros((len(r), 3, 3))
+        K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
+        K -= K.transpose(0, 2, 1)  # skew(k)
+        s, c = np.sin(theta)[:, None, None], np.cos(theta)[:, None, None]
+        R = np.eye(3) + s * K + (1.0 - c) * (K @ K)  # Rodrigues, (M, 3, 3)
+        cos = (np.einsum("mij,mij->m", R[1:], R[:-1]) - 1.0) / 2.0  # trace(R1 R0^T)
+        angles = np.arccos(np.clip(np.nan_to_num(cos, nan=-1.0), -1.0, 1.0))
+    dt = np.diff(np.asarray(traj.times, dtype=float))
+    return np.asarray(angles / dt)
+
+
 def check_speed(traj: Trajectory, robot_limit_m_s: float) -> Failure | None:
     """Refuse a path faster than its own limit or the robot's (position part only)."""
     limit = min(traj.max_tcp_speed_m_s, robot_limit_m_s)

@@ -40,6 +40,7 @@ import zenoh
 from touchpath.bridge.executor_client import PLANNER_ROLE, ExecutorClient
 from touchpath.bridge.node import describe_executors
 from touchpath.protocol import keys
+from touchpath.protocol.errors import ProtocolError
 from touchpath.protocol.liveliness import Presence
 from touchpath.protocol.messages import PROTOCOL_VERSION, ExecutorState, Result, Trajectory
 from touchpath.protocol.session import add_session_arguments, config_from_args, open_session
@@ -474,7 +475,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     """Run the checks and print them; 0 if all passed, 1 otherwise."""
     ref = [float(v) for v in args.ref_quat.split(",")]
-    with open_session(config_from_args(args)) as session:
+    try:
+        config = config_from_args(args)
+    except ProtocolError as exc:  # an unusable --secure folder, another cell's certificates
+        print(f"conformance: {exc}", file=sys.stderr)
+        return 2
+    with open_session(config) as session:
         checks = run_checks(session, args.cell, args.timeout, ref, args.up_m, args.planner_timeout)
     passed = sum(c.passed for c in checks)
     untested = sum(c.passed and c.detail.startswith("not tested") for c in checks)

@@ -6,8 +6,9 @@ executor (flags of every executor server, or a JSON file) and
 :class:`~touchpath.bridge.node.ExecutorNode`
 applies it to every trajectory **before the backend sees it**, so every backend gets it:
 
-* a trajectory longer than ``max_duration_s``, with more than ``max_samples`` samples, or with
-  a segment faster than ``max_tcp_speed_m_s`` is rejected at once, before any planning or IK
+* a trajectory longer than ``max_duration_s``, with more than ``max_samples`` samples, with
+  a segment faster than ``max_tcp_speed_m_s`` or one that turns the tool faster than
+  ``max_tcp_angular_speed_rad_s`` is rejected at once, before any planning or IK
   (Result ``rejected``; a dry-run ``check`` fails with ``reason_kind`` ``invalid`` or
   ``speed``);
 * an accepted trajectory reaches the backend with ``contact_force_threshold_n =
@@ -29,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from touchpath.bridge.checks import SPEED_TOLERANCE, Failure, segment_speeds
+from touchpath.bridge.checks import SPEED_TOLERANCE, Failure, segment_speeds, segment_turn_rates
 from touchpath.protocol.messages import Trajectory
 
 __all__ = ["DEFAULT_ENVELOPE", "Envelope", "EnvelopeError", "add_envelope_arguments"]
@@ -46,13 +47,15 @@ class Envelope:
     ``max_contact_force_n``: the highest contact-force threshold a trajectory may ask for, N
     (the executor uses ``min(trajectory's, this)``). ``max_duration_s``: the longest
     trajectory, s. ``max_samples``: the most samples in one trajectory. ``max_tcp_speed_m_s``:
-    the fastest TCP segment speed, m/s.
+    the fastest TCP segment speed, m/s. ``max_tcp_angular_speed_rad_s``: the fastest turn of
+    the tool between two samples, rad/s (the MuJoCo executor's own limit is the same 2 rad/s).
     """
 
     max_contact_force_n: float = 50.0
     max_duration_s: float = 120.0
     max_samples: int = 10_000
     max_tcp_speed_m_s: float = 1.0
+    max_tcp_angular_speed_rad_s: float = 2.0
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -101,6 +104,16 @@ class Envelope:
                 "speed",
                 f"outside the executor's envelope: segment {worst} moves at "
                 f"{speeds[worst]:.3f} m/s, over the {self.max_tcp_speed_m_s:g} m/s allowed",
+            )
+        rates = segment_turn_rates(traj)
+        worst = int(np.argmax(rates))
+        if rates[worst] > self.max_tcp_angular_speed_rad_s * (1 + SPEED_TOLERANCE):
+            return Failure(
+                worst,
+                "speed",
+                f"outside the executor's envelope: segment {worst} turns the tool at "
+                f"{rates[worst]:.3f} rad/s, over the {self.max_tcp_angular_speed_rad_s:g} "
+                "rad/s allowed",
             )
         return None
 
@@ -159,6 +172,7 @@ class Envelope:
                 "max_duration_s",
                 "max_samples",
                 "max_tcp_speed_m_s",
+                "max_tcp_angular_speed_rad_s",
             )
             if getattr(args, name, None) is not None
         }
@@ -169,7 +183,8 @@ class Envelope:
         return (
             f"force threshold <= {self.max_contact_force_n:g} N, duration <= "
             f"{self.max_duration_s:g} s, <= {self.max_samples} samples, TCP speed <= "
-            f"{self.max_tcp_speed_m_s:g} m/s"
+            f"{self.max_tcp_speed_m_s:g} m/s, tool turn <= {self.max_tcp_angular_speed_rad_s:g} "
+            "rad/s"
         )
 
 
@@ -216,4 +231,13 @@ def add_envelope_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="M_S",
         help=f"fastest TCP speed accepted, m/s (default {d.max_tcp_speed_m_s:g})",
+    )
+    group.add_argument(
+        "--max-tcp-angular-speed",
+        dest="max_tcp_angular_speed_rad_s",
+        type=float,
+        default=None,
+        metavar="RAD_S",
+        help="fastest turn of the tool between two samples, rad/s "
+        f"(default {d.max_tcp_angular_speed_rad_s:g})",
     )

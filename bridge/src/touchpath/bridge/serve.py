@@ -17,6 +17,7 @@ from collections.abc import Callable
 from touchpath.bridge.envelope import Envelope, EnvelopeError, add_envelope_arguments
 from touchpath.bridge.executor import Executor
 from touchpath.bridge.node import CellTakenError, ExecutorNode, require_free_cell
+from touchpath.protocol.errors import ProtocolError
 from touchpath.protocol.liveliness import SILENCE_TIMEOUT_S
 from touchpath.protocol.session import (
     add_session_arguments,
@@ -80,9 +81,14 @@ def serve_executor(
         print(f"{prog or sender}: {exc}", file=sys.stderr)
         return 2
     logging.getLogger(__name__).info("safety envelope: %s", envelope.describe())
+    try:
+        config = config_from_args(args, hub=True)
+    except ProtocolError as exc:  # an unusable --secure folder, another cell's certificates
+        print(f"{prog or sender}: {exc}", file=sys.stderr)
+        return 2
     stop = install_stop_handlers()
     expect_peer = secure_expects_peer(args)
-    with open_session(config_from_args(args, hub=True)) as session:
+    with open_session(config) as session:
         problem = secure_problem(session, args, expect_peer)
         if problem is not None:  # --secure, the hub is another node's, and it refused us
             print(f"{prog or sender}: {problem}", file=sys.stderr)

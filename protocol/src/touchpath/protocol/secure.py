@@ -231,9 +231,9 @@ def secure_config(
     TLS only on loopback (hub ``tls/127.0.0.1:port`` and an ephemeral port, unless
     ``listen``/``connect`` are given), mutual TLS, the access-control rules (unless
     ``rules`` is False), the transport's message size limit. The ``router`` certificate is
-    trusted to relay only when ``connect`` is given (the node joins a router, and then
-    listens on nothing unless ``listen`` is given); on the hub it is refused like any
-    unknown role."""
+    trusted to relay only when ``connect`` is given and ``listen`` is not (the node joins a
+    router and listens on nothing); on the hub, or with a ``listen`` of its own, it is
+    refused like any unknown role."""
     check_cell(cert_dir, cell)
     hub = endpoint(port)
     config = zenoh.Config()
@@ -253,7 +253,9 @@ def secure_config(
     if not listen:
         values["listen/exit_on_failure"] = False  # the hub port belongs to another node
     if rules:
-        values["access_control"] = acl(cell, trust_router=bool(connect))
+        # Only a node that dials out and listens on nothing: a router-cert peer dialling in
+        # to a --listen port would get the relay right (docs-only safety probe).
+        values["access_control"] = acl(cell, trust_router=bool(connect) and not listen)
     for key, value in values.items():
         config.insert_json5(key, json.dumps(value))
     return config
@@ -315,8 +317,8 @@ def connection_problem(
     if not joins_router and list(session.info.routers_zid()):
         return (
             f"{endpoint(port, host)} is a Zenoh router (the container deployment's?), and on "
-            f"the hub a node refuses what a router relays: pass --connect "
-            f"{endpoint(port, host)} to join it"
+            f"the hub, or with a --listen of its own, a node refuses what a router relays: "
+            f"pass --connect {endpoint(port, host)} (and no --listen) to join it"
         )
     return None
 

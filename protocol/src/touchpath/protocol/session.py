@@ -239,5 +239,9 @@ def secure_problem(
     from touchpath.protocol.secure import connection_problem
 
     return connection_problem(
-        session, args.secure, hub_port(args), expect_peer=True, joins_router=bool(args.connect)
+        session,
+        args.secure,
+        hub_port(args),
+        expect_peer=True,
+        joins_router=bool(args.connect) and not args.listen,
     )
