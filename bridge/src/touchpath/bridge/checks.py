@@ -54,12 +54,19 @@ def segment_turn_rates(traj: Trajectory) -> np.ndarray:
     return np.asarray(angles / dt)
 
 
+def worst_over(values: np.ndarray, limit: float) -> int | None:
+    """The index of the largest of ``values`` (per segment) when it is over ``limit`` beyond
+    :data:`SPEED_TOLERANCE`, else None."""
+    worst = int(np.argmax(values))
+    return worst if values[worst] > limit * (1 + SPEED_TOLERANCE) else None
+
+
 def check_speed(traj: Trajectory, robot_limit_m_s: float) -> Failure | None:
     """Refuse a path faster than its own limit or the robot's (position part only)."""
     limit = min(traj.max_tcp_speed_m_s, robot_limit_m_s)
     speeds = segment_speeds(traj)
-    worst = int(np.argmax(speeds))
-    if speeds[worst] > limit * (1 + SPEED_TOLERANCE):
+    worst = worst_over(speeds, limit)
+    if worst is not None:
         return Failure(
             worst,
             "speed",

@@ -28,9 +28,7 @@ from dataclasses import asdict, dataclass, fields
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from touchpath.bridge.checks import SPEED_TOLERANCE, Failure, segment_speeds, segment_turn_rates
+from touchpath.bridge.checks import Failure, segment_speeds, segment_turn_rates, worst_over
 from touchpath.protocol.messages import Trajectory
 
 __all__ = ["DEFAULT_ENVELOPE", "Envelope", "EnvelopeError", "add_envelope_arguments"]
@@ -96,25 +94,20 @@ class Envelope:
                 f"outside the executor's envelope: lasts {duration:.6g} s, longer than the "
                 f"{self.max_duration_s:g} s allowed",
             )
-        speeds = segment_speeds(traj)
-        worst = int(np.argmax(speeds))
-        if speeds[worst] > self.max_tcp_speed_m_s * (1 + SPEED_TOLERANCE):
-            return Failure(
-                worst,
-                "speed",
-                f"outside the executor's envelope: segment {worst} moves at "
-                f"{speeds[worst]:.3f} m/s, over the {self.max_tcp_speed_m_s:g} m/s allowed",
-            )
-        rates = segment_turn_rates(traj)
-        worst = int(np.argmax(rates))
-        if rates[worst] > self.max_tcp_angular_speed_rad_s * (1 + SPEED_TOLERANCE):
-            return Failure(
-                worst,
-                "speed",
-                f"outside the executor's envelope: segment {worst} turns the tool at "
-                f"{rates[worst]:.3f} rad/s, over the {self.max_tcp_angular_speed_rad_s:g} "
-                "rad/s allowed",
-            )
+        rates = (
+            (segment_speeds, self.max_tcp_speed_m_s, "moves at", "m/s"),
+            (segment_turn_rates, self.max_tcp_angular_speed_rad_s, "turns the tool at", "rad/s"),
+        )
+        for per_segment, limit, verb, unit in rates:
+            values = per_segment(traj)  # computed only when the checks before it passed
+            worst = worst_over(values, limit)
+            if worst is not None:
+                return Failure(
+                    worst,
+                    "speed",
+                    f"outside the executor's envelope: segment {worst} {verb} "
+                    f"{values[worst]:.3f} {unit}, over the {limit:g} {unit} allowed",
+                )
         return None
 
     def apply(self, traj: Trajectory) -> Trajectory:
